@@ -1,0 +1,1 @@
+"""Musculoskeletal stance plant: OpenSim-to-MuJoCo model converter, Millard muscles, Hunt-Crossley feet, batched plant and its ROS 2 node."""
