@@ -44,16 +44,42 @@ def osim():
     return require_opensim()
 
 
-_DOMAIN_COUNTER = [0]
+_DOMAIN_LOCK_DIR = pathlib.Path(os.environ.get("STANCE_DOMAIN_LOCK_DIR", "/tmp/stance-ros-domains"))
+#: Fast DDS maps domain d to UDP ports 7400 + 250·d (+ participant offsets); 1..101 stays below
+#: Linux's ephemeral range (32768+) for any participant count a test starts.
+_DOMAIN_RANGE = range(1, 102)
+
+
+def _acquire_domain():
+    """Lock a free ROS_DOMAIN_ID in 1..101 for this process (flock on a per-id lock file).
+
+    The lock is exclusive across processes, so parallel pytest runs and xdist workers never
+    share a domain; it is released when the file is closed (or the process dies)."""
+    import fcntl
+    _DOMAIN_LOCK_DIR.mkdir(parents=True, exist_ok=True)
+    n = len(_DOMAIN_RANGE)
+    start = (os.getpid() * 7919) % n  # spread the first try over the range
+    for i in range(n):
+        domain = _DOMAIN_RANGE[(start + i) % n]
+        fh = open(_DOMAIN_LOCK_DIR / f"{domain}.lock", "a+")
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            fh.close()
+            continue
+        return domain, fh
+    raise RuntimeError(f"no free ROS_DOMAIN_ID in {_DOMAIN_RANGE.start}..{_DOMAIN_RANGE.stop - 1} "
+                       f"(lock files in {_DOMAIN_LOCK_DIR})")
 
 
 @pytest.fixture
 def ros_domain(monkeypatch):
-    """Give the test its own ROS_DOMAIN_ID (distinct per xdist worker and per test) on localhost only."""
-    worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0")
-    wid = int("".join(c for c in worker if c.isdigit()) or 0)
-    _DOMAIN_COUNTER[0] += 1
-    domain = 10 + (wid * 40 + _DOMAIN_COUNTER[0] + (os.getpid() % 7) * 0) % 200
+    """Give the test its own ROS_DOMAIN_ID (exclusive across processes: lock-file allocator over
+    1..101) with localhost-only discovery; subprocesses inherit both through the environment."""
+    domain, fh = _acquire_domain()
     monkeypatch.setenv("ROS_DOMAIN_ID", str(domain))
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    return domain
+    try:
+        yield domain
+    finally:
+        fh.close()

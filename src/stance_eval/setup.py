@@ -12,6 +12,7 @@ setup(
         ("share/" + PACKAGE, ["package.xml"]),
     ],
     include_package_data=True,
+    package_data={PACKAGE: ["data/*.yaml"]},
     install_requires=["setuptools"],
     zip_safe=True,
     maintainer="stance developers",

@@ -1,0 +1,249 @@
+"""`stance-controller`: ROS 2 node wrapping the delayed neural controller core (`NeuralController`).
+
+Streams, never round-trips: the excitation acting at t_k is e(s_{k−n}) with n = (τ_fb + τ_trans)/period,
+so on the muscle states stamped t_k the node publishes the excitation stamped t_{k+n} (the time it
+acts at). The τ_fb + τ_trans queue is thus carried by the stamps and held by the plant's input
+buffer; on the first sensing of an episode (stamp 0) the node also publishes the pre-filled
+excitations for t_0 … t_{n−1}, computed from (L(0), L̇ = 0) — exactly the direct-mode episode
+(`stance_controller.episode.run_episodes`) tick for tick.
+
+Parameters (one double each, so `ros2 param set` works per value): ``u_ff.<pair>`` (35),
+``gains.<name>`` (18, `gains.GAIN_NAMES`), ``objective_posture.<joint>`` (7, rad), ``tau_fb``,
+``tau_trans``, ``control_period`` (s), ``model``, ``muscle_set``, ``preset`` (YAML; setting it
+replaces all of the above with the preset's values). Changes are validated as a whole (a rejected
+update keeps the previous values and returns the reason) and take effect at the next episode
+(the next sensing stamped 0), so an episode never mixes parameter sets.
+"""
+from __future__ import annotations
+
+import math
+import sys
+
+import numpy as np
+
+from stance_sim import ros_common as rc
+
+from rclpy.clock import Clock, ClockType  # noqa: E402
+from rclpy.node import Node  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
+
+from stance_controller import gains as gains_mod  # noqa: E402
+
+
+class ControllerConfig:
+    """A validated, complete controller parameter set (SI units) for one model.
+
+    ``values`` maps the flat parameter names (``u_ff.<pair>``, ``gains.<name>``,
+    ``objective_posture.<joint>``, ``tau_fb``, ``tau_trans``, ``control_period``) to numbers; the
+    checks are the preset module's (PresetError/ValueError naming the field)."""
+
+    def __init__(self, values: dict, model) -> None:
+        from stance_controller import preset as pm
+        from stance_sim.timing import ticks
+
+        per = values["control_period"]
+        if isinstance(per, bool) or not isinstance(per, (int, float)) or not (math.isfinite(per) and per > 0):
+            raise ValueError(f"control_period: must be a positive number of seconds, got {per!r}")
+        rc.period_ns(per)
+        self.control_period = float(per)
+        self.tau_fb, self.tau_trans = pm.validate_delays(values["tau_fb"], values["tau_trans"], per)
+        u_ff = pm.validate_uff(_group(values, "u_ff."), list(model.pair_names))
+        self.u_ff_pairs = np.array([u_ff[p] for p in model.pair_names])
+        g = pm.validate_gains(_group(values, "gains."))
+        self.gains = np.array([g[n] for n in gains_mod.GAIN_NAMES])
+        post = pm.validate_posture(_group(values, "objective_posture."), "objective_posture")
+        self.objective_posture = np.array([post[j] for j in pm.JOINT_NAMES])
+        self.n_delay = ticks(self.tau_fb, per) + ticks(self.tau_trans, per)
+
+
+def _group(values: dict, prefix: str) -> dict:
+    return {k[len(prefix):]: v for k, v in values.items() if k.startswith(prefix)}
+
+
+def preset_parameter_values(path: str, model, period: float | None = None) -> dict:
+    """The controller parameters (flat names → values) a preset file defines (validated by
+    ``stance_controller.preset``; a gains-only preset is refused: it has no u_ff)."""
+    from stance_controller.preset import JOINT_NAMES, load_preset
+    from stance_sim.errors import PresetError
+
+    p = load_preset(path, pair_names=list(model.pair_names), period=period)
+    if not p.complete:
+        raise PresetError(f"preset {path}: kind {p.kind!r} has no u_ff and cannot drive the controller")
+    out = {f"u_ff.{k}": float(v) for k, v in p.u_ff.items()}
+    out.update({f"gains.{k}": float(v) for k, v in p.gains.items()})
+    out.update({f"objective_posture.{j}": float(v)
+                for j, v in zip(JOINT_NAMES, p.posture_array("objective"))})
+    out["tau_fb"], out["tau_trans"] = float(p.tau_fb), float(p.tau_trans)
+    return out
+
+
+class ControllerNode(Node):
+    """Neural controller on the ROS graph (see the module docstring)."""
+
+    def __init__(self, node_name: str = "stance_controller", *, context=None,
+                 parameter_overrides=None, cli_args=None) -> None:
+        overrides = list(parameter_overrides or [])
+        if not any(p.name == "use_sim_time" for p in overrides):
+            overrides.append(Parameter("use_sim_time", value=True))
+        super().__init__(node_name, context=context, parameter_overrides=overrides,
+                         cli_args=cli_args)
+        from stance_sim.model import JOINT_NAMES, load_model
+
+        d = self.declare_parameter
+        d("model", "", ParameterDescriptor(description="model card path ('' = default)", read_only=True))
+        d("muscle_set", "gait2392", ParameterDescriptor(description="'gait2392' or 'toy'", read_only=True))
+        try:
+            self.model = load_model(self.get_parameter("model").value or None,
+                                    muscle_set=self.get_parameter("muscle_set").value)
+        except (OSError, ValueError) as exc:
+            raise ValueError(f"model: {exc}") from exc
+        self.muscle_names = list(self.model.muscle_names)
+        d("preset", "", ParameterDescriptor(description="preset YAML; setting it loads all its values"))
+        preset = self.get_parameter("preset").value
+        base = {"control_period": 0.001, "tau_fb": 0.04, "tau_trans": 0.04}
+        base.update({f"u_ff.{p}": 0.0 for p in self.model.pair_names})
+        base.update({f"gains.{g}": 0.0 for g in gains_mod.GAIN_NAMES})
+        base.update({f"objective_posture.{j}": 0.0 for j in JOINT_NAMES})
+        if preset:
+            base.update(preset_parameter_values(preset, self.model))
+        units = {"control_period": "s", "tau_fb": "s", "tau_trans": "s"}
+        for name, value in base.items():
+            unit = units.get(name, "rad" if name.startswith("objective_posture.") else "1")
+            d(name, float(value), ParameterDescriptor(description=f"{name} [{unit}]"))
+        self.config = ControllerConfig(self._values({}), self.model)  # raises naming the field
+        self._pending = self.config
+        self.add_pre_set_parameters_callback(self._expand_preset)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+
+        self._kin = None  # a plant used only for kinematics (L0) and muscle V_max
+        self._core = None
+        self._last_k: int | None = None
+        self._per_ns = rc.period_ns(self.config.control_period)
+        self._outbox: list[JointState] = []
+        self.gaps = 0
+        self.episodes = 0
+        self._pub = self.create_publisher(JointState, rc.TOPIC_EXCITATION, rc.QOS_STREAM)
+        self.create_subscription(JointState, rc.TOPIC_MUSCLE_STATES, self._on_sensing, rc.QOS_STREAM)
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(0.01, self._flush, clock=self._steady)
+
+    # ------------------------------------------------------------------ parameters
+    def _values(self, changes: dict) -> dict:
+        names = [n for n in self._parameters if n not in ("use_sim_time", "preset", "model",
+                                                          "muscle_set")]
+        return {n: changes[n] if n in changes else self.get_parameter(n).value for n in names}
+
+    def _expand_preset(self, params: list[Parameter]) -> list[Parameter]:
+        """Setting ``preset`` sets every parameter it defines in the same atomic update."""
+        out = list(params)
+        for p in params:
+            if p.name == "preset" and p.value:
+                try:
+                    vals = preset_parameter_values(p.value, self.model)
+                except Exception:
+                    return out  # the on-set callback reports the error
+                given = {q.name for q in params}
+                out += [Parameter(n, value=float(v)) for n, v in vals.items() if n not in given]
+        return out
+
+    def _on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
+        changes = {}
+        for p in params:
+            if p.name == "use_sim_time":
+                continue
+            if p.name == "preset":
+                if p.value:
+                    try:
+                        preset_parameter_values(p.value, self.model)
+                    except Exception as exc:
+                        return SetParametersResult(successful=False, reason=f"preset: {exc}")
+                continue
+            if p.name not in self._parameters:
+                return SetParametersResult(successful=False, reason=f"{p.name}: unknown parameter")
+            changes[p.name] = p.value
+        try:
+            cfg = ControllerConfig(self._values(changes), self.model)
+        except Exception as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        self._pending = cfg  # takes effect at the next episode start
+        return SetParametersResult(successful=True)
+
+    # ------------------------------------------------------------------ control
+    def _start_episode(self, L_initial: np.ndarray) -> None:
+        from stance_controller.neural import NeuralController, expand_pairs
+        from stance_sim.plant import Plant
+
+        cfg = self.config = self._pending
+        self._per_ns = rc.period_ns(cfg.control_period)
+        if self._kin is None:
+            self._kin = Plant(self.model, n_sims=1, dt=cfg.control_period,
+                              control_period=cfg.control_period, nthread=1)
+        n = len(self.muscle_names)
+        kp, kd = gains_mod.expand_gains(cfg.gains, self.model.groups)
+        L0 = self._kin.mt_lengths_at(cfg.objective_posture[None, :])
+        # zero-delay core: e(s_k) computed now, stamped to act n_delay ticks later
+        self._core = NeuralController(
+            n_sims=1, n_muscles=n, period=cfg.control_period, tau_fb=cfg.tau_fb,
+            tau_trans=cfg.tau_trans, u_ff=expand_pairs(cfg.u_ff_pairs, self.model.pair_index),
+            kp=kp, kd=kd, L0=L0, v_max=self._kin.vmax_mps)
+        self.episodes += 1
+        u0 = self._core.initial_excitation(L_initial[None, :])[0]
+        for k in range(cfg.n_delay):
+            self._send(k, u0)
+
+    def _on_sensing(self, msg: JointState) -> None:
+        k = rc.tick_of(msg.header.stamp, self._per_ns)
+        if k is None:
+            self.get_logger().error("muscle state stamp off the tick grid; ignored")
+            return
+        try:
+            L = rc.reorder_by_name(msg.name, rc.as_numpy(msg.position), self._index, "muscle_states")
+            Ld = rc.reorder_by_name(msg.name, rc.as_numpy(msg.velocity), self._index,
+                                    "muscle_states.velocity")
+        except ValueError as exc:
+            self.get_logger().error(str(exc))
+            return
+        if k == 0:
+            self._start_episode(L)
+        elif self._core is None:
+            return  # joined mid-episode: wait for the next episode start
+        elif k != self._last_k + 1:
+            self.gaps += 1
+            self.get_logger().error(f"muscle states jumped from tick {self._last_k} to {k}; "
+                                    f"this episode no longer matches direct mode")
+        self._last_k = k
+        u = self._core.excitation_for_future(L[None, :], Ld[None, :])[0]
+        self._send(k + self.config.n_delay, u)
+
+    @property
+    def _index(self) -> dict:
+        idx = getattr(self, "_index_cache", None)
+        if idx is None:
+            idx = self._index_cache = rc.name_index(self.muscle_names)
+        return idx
+
+    def _send(self, k: int, u: np.ndarray) -> None:
+        msg = JointState()
+        rc.fill_joint_state(msg, k * self._per_ns, self.muscle_names, u)
+        if self._outbox or self._pub.get_subscription_count() == 0:
+            self._outbox.append(msg)  # not matched yet: keep order, flush from the timer
+            return
+        self._pub.publish(msg)
+
+    def _flush(self) -> None:
+        if self._outbox and self._pub.get_subscription_count() > 0:
+            box, self._outbox = self._outbox, []
+            for m in box:
+                self._pub.publish(m)
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console entry point `stance-controller` / `ros2 run stance_controller controller`."""
+    rc.ensure_localhost_discovery()
+    return rc.run_main(lambda: ControllerNode(), args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,198 @@
+"""Direct-mode episodes: a batch of controller parameter sets run on the plant core in one process.
+
+This is the reference the live node graph must reproduce bit for bit, and what the optimizer
+calls. Per control tick k (t_k = k·period): the controller turns the sensing s_k into the
+excitation acting at t_k (u_ff + PD feedback on s_{k−n_fb−n_trans}, history pre-filled with the
+initial lengths at zero velocity), and the plant advances t_k → t_{k+1} with it held.
+
+Objective terms (paper Eq 16–18):
+    J_fail      = (T_simu − T_fail) / T_fail
+    J_stability = Σ_n ∫_0^{T_fail} |q_n(t) − q_n(0)| dt        (rad·s, rectangle rule per tick)
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from stance_sim.model import JOINT_NAMES, StanceModel
+from stance_sim.plant import Plant, Sensing
+from stance_sim.timing import ticks
+
+from .neural import NeuralController
+
+#: Names recorded in EpisodeResult.trajectory (each (T, B, ...)); 't' is (T,).
+TRAJECTORY_FIELDS = ("q", "qdot", "pelvis", "com", "com_vel", "cop", "activation", "excitation",
+                     "mt_length", "tendon_force", "grf")
+
+
+@dataclass(frozen=True)
+class EpisodeConfig:
+    """How an episode is simulated (SI units)."""
+
+    duration: float = 5.0
+    dt: float = 0.0005
+    control_period: float = 0.001
+    tau_fb: float = 0.04
+    tau_trans: float = 0.04
+    tendon: str = "compliant"
+    activation_window: tuple[float, float] | None = None
+    record_every: int = 0
+    stop_on_failure: bool = True
+
+    def __post_init__(self) -> None:
+        if not (self.duration > 0 and np.isfinite(self.duration)):
+            raise ValueError(f"duration must be a positive number of seconds, got {self.duration}")
+        for name in ("tau_fb", "tau_trans"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be a non-negative number of seconds, got {value}")
+            ticks(value, self.control_period) if value > 0 else None
+        ticks(self.duration, self.control_period)
+        if self.tendon not in ("compliant", "rigid"):
+            raise ValueError(f"tendon must be 'compliant' or 'rigid', got {self.tendon!r}")
+        if self.activation_window is not None:
+            t1, t2 = self.activation_window
+            if not (0 <= t1 < t2 <= self.duration):
+                raise ValueError(f"activation_window {self.activation_window} must satisfy 0 <= t1 < t2 <= duration")
+        if self.record_every < 0:
+            raise ValueError("record_every must be >= 0")
+
+
+@dataclass
+class EpisodeSpec:
+    """B candidate parameter sets, one row each (rad, dimensionless gains, activations)."""
+
+    initial_posture: np.ndarray      # (B,7)
+    objective_posture: np.ndarray    # (B,7) → L0 = MT lengths there
+    initial_activation: np.ndarray   # (B,70)
+    u_ff: np.ndarray                 # (B,70)
+    kp: np.ndarray                   # (B,70)
+    kd: np.ndarray                   # (B,70)
+
+    @property
+    def n(self) -> int:
+        return int(np.atleast_2d(self.u_ff).shape[0])
+
+    def normalised(self, n_muscles: int) -> "EpisodeSpec":
+        """Every field as a float array of its full (B, ...) shape, checked for NaN."""
+        B = self.n
+        out = {}
+        for name, width in (("initial_posture", len(JOINT_NAMES)), ("objective_posture", len(JOINT_NAMES)),
+                            ("initial_activation", n_muscles), ("u_ff", n_muscles), ("kp", n_muscles),
+                            ("kd", n_muscles)):
+            arr = np.asarray(getattr(self, name), dtype=float)
+            try:
+                arr = np.broadcast_to(arr, (B, width)).copy()
+            except ValueError as exc:
+                raise ValueError(f"EpisodeSpec.{name} must broadcast to ({B}, {width}), got {arr.shape}") from exc
+            if not np.isfinite(arr).all():
+                raise ValueError(f"EpisodeSpec.{name} contains NaN or inf")
+            out[name] = arr
+        return EpisodeSpec(**out)
+
+    def subset(self, rows) -> "EpisodeSpec":
+        return EpisodeSpec(**{k: np.atleast_2d(v)[rows] for k, v in self.__dict__.items()})
+
+
+@dataclass
+class EpisodeResult:
+    t_fail: np.ndarray
+    fail_reason: list
+    j_fail: np.ndarray
+    j_stability: np.ndarray
+    mean_activation: np.ndarray | None
+    final_posture: np.ndarray
+    trajectory: dict | None = None
+    extra: dict = field(default_factory=dict)
+
+
+def objective_terms(t_fail: np.ndarray, duration: float) -> np.ndarray:
+    """Eq 17: J_fail = (T_simu − T_fail)/T_fail (0 when it stood the whole episode)."""
+    t_fail = np.asarray(t_fail, dtype=float)
+    with np.errstate(divide="ignore"):
+        j = (duration - t_fail) / np.maximum(t_fail, 1e-12)
+    return np.where(t_fail >= duration, 0.0, j)
+
+
+def run_episodes(
+    model: StanceModel,
+    spec: EpisodeSpec,
+    config: EpisodeConfig = EpisodeConfig(),
+    nthread: int | None = None,
+    on_tick: Callable[[int, Sensing, np.ndarray], None] | None = None,
+) -> EpisodeResult:
+    """Run B episodes in one batched plant and return their failure times and objective terms.
+
+    ``on_tick(k, sensing, excitation)`` (optional) sees every tick's sensing and the excitation
+    applied after it — the hook the node-graph tests use to compare trajectories.
+    """
+    n_muscles = len(model.muscle_names)
+    spec = spec.normalised(n_muscles)
+    B = spec.n
+    plant = Plant(model, n_sims=B, dt=config.dt, control_period=config.control_period,
+                  tendon=config.tendon, nthread=nthread)
+    s = plant.reset(spec.initial_posture, spec.initial_activation)
+    L0 = plant.mt_lengths_at(spec.objective_posture)
+    ctrl = NeuralController(
+        n_sims=B, n_muscles=n_muscles, period=config.control_period,
+        tau_fb=config.tau_fb, tau_trans=config.tau_trans,
+        u_ff=spec.u_ff, kp=spec.kp, kd=spec.kd, L0=L0, v_max=plant.vmax_mps,
+    )
+    ctrl.reset(s.mt_length)
+    q0 = s.q.copy()
+    n_ticks = ticks(config.duration, config.control_period)
+    period = config.control_period
+    j_stab = np.zeros(B)
+    act_sum = np.zeros((B, n_muscles)) if config.activation_window else None
+    n_window = 0
+    rec: dict[str, list] | None = {k: [] for k in ("t",) + TRAJECTORY_FIELDS} if config.record_every else None
+
+    def record(sens: Sensing) -> None:
+        rec["t"].append(float(sens.t[0]))
+        for name in TRAJECTORY_FIELDS:
+            rec[name].append(getattr(sens, name).copy())
+
+    if rec is not None:
+        record(s)
+    for k in range(n_ticks):
+        u = ctrl.step(s.mt_length, s.mt_velocity)
+        running_before = ~s.failed
+        s_next = plant.step(u)
+        if on_tick is not None:
+            on_tick(k, s, u)
+        # Eq 18 over the tick that just ended, for simulations that were standing during it
+        j_stab += np.where(running_before, np.abs(s_next.q - q0).sum(axis=1) * period, 0.0)
+        s = s_next
+        if act_sum is not None:
+            t1, t2 = config.activation_window
+            if t1 < s.t[0] <= t2 + 1e-12:
+                act_sum += s.activation
+                n_window += 1
+        if rec is not None and (k + 1) % config.record_every == 0:
+            record(s)
+        if config.stop_on_failure and s.failed.all():
+            break
+    t_fail = np.where(s.failed, s.fail_time, config.duration)
+    j_fail = objective_terms(t_fail, config.duration)
+    mean_act = None
+    if act_sum is not None:
+        mean_act = act_sum / max(n_window, 1)
+        if n_window == 0:
+            mean_act[:] = np.nan
+    traj = None
+    if rec is not None:
+        traj = {"t": np.asarray(rec["t"])}
+        for name in TRAJECTORY_FIELDS:
+            traj[name] = np.stack(rec[name])
+    return EpisodeResult(
+        t_fail=t_fail,
+        fail_reason=list(s.fail_reason),
+        j_fail=j_fail,
+        j_stability=j_stab,
+        mean_activation=mean_act,
+        final_posture=s.q.copy(),
+        trajectory=traj,
+        extra={"L0": L0, "q0": q0},
+    )

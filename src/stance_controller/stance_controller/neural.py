@@ -1,0 +1,132 @@
+"""Delayed neural controller of the paper (Eq 5, 9–11): u = u_ff + PD on delayed muscle–tendon lengths.
+
+Per simulation b and muscle i, at control tick k (t_k = k·period):
+
+    e_k    = u_ff + kp·(L_k − L0)/L0 + kd·(L̇_k − L̇0)/V_max        (computed from the sensing of tick k)
+    u_k    = e_{k − n_fb − n_trans}                                 (the excitation acting at tick k)
+
+with n_fb = τ_fb/period and n_trans = τ_trans/period (``stance_sim.timing.ticks``), the sensing
+before t = 0 taken as (L_initial, L̇ = 0). The sensed signals pass through a τ_fb line, the
+computed excitation through a τ_trans line (so a gain change acts on sensing already in flight).
+L, L0 in m; L̇, L̇0, V_max in m/s (V_max = vmax·l_o, vmax = 10 l_o/s; lengthening positive).
+The excitation is NOT clipped here: the activation model clips it to [0.01, 1] (OpenSim 3.3).
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from stance_sim.timing import ticks
+
+from .delay import DelayLine
+
+
+def expand_pairs(values: np.ndarray, pair_index: Sequence[int] | np.ndarray) -> np.ndarray:
+    """Per-muscle values (B, M) from per-pair values (B, P) (or (P,)) and the model's pair_index (M,)."""
+    v = np.asarray(values, dtype=float)
+    idx = np.asarray(pair_index)
+    if v.ndim == 1:
+        v = v[None, :]
+    if v.ndim != 2:
+        raise ValueError(f"expand_pairs: values must have shape (B, P), got {v.shape}")
+    if idx.ndim != 1 or not np.issubdtype(idx.dtype, np.integer):
+        raise ValueError(f"expand_pairs: pair_index must be a 1-D int array, got {idx.dtype} {idx.shape}")
+    if idx.size and (idx.min() < 0 or idx.max() >= v.shape[1]):
+        raise ValueError(f"expand_pairs: pair_index values must lie in [0, {v.shape[1]}), "
+                         f"got range [{idx.min()}, {idx.max()}]")
+    return v[:, idx]
+
+
+class NeuralController:
+    """Batched controller of B simulations × M muscles (see module docstring for the law)."""
+
+    def __init__(self, n_sims: int, n_muscles: int, period: float, tau_fb: float, tau_trans: float,
+                 u_ff: np.ndarray, kp: np.ndarray, kd: np.ndarray, L0: np.ndarray,
+                 v_max: np.ndarray, Ldot0: np.ndarray | float = 0.0) -> None:
+        """period, tau_fb, tau_trans in s; u_ff, kp, kd, L0 (m) broadcastable to (B, M);
+        v_max (M,) or (B, M) in m/s; Ldot0 (m/s, default 0 as in the paper)."""
+        self.n_sims = int(n_sims)
+        self.n_muscles = int(n_muscles)
+        self.period = float(period)
+        self.tau_fb = float(tau_fb)
+        self.tau_trans = float(tau_trans)
+        self.n_fb = ticks(tau_fb, period)
+        self.n_trans = ticks(tau_trans, period)
+        self.shape = (self.n_sims, self.n_muscles)
+        self.v_max = self._arr(v_max, "v_max", positive=True)
+        self.set_params(u_ff=u_ff, kp=kp, kd=kd, L0=L0, Ldot0=Ldot0)
+        self._sense = DelayLine(self.n_fb, (2,) + self.shape)
+        self._trans = DelayLine(self.n_trans, self.shape)
+        self._ready = False
+
+    @property
+    def total_delay_ticks(self) -> int:
+        """n_fb + n_trans: ticks between a sensing and the excitation computed from it acting."""
+        return self.n_fb + self.n_trans
+
+    def _arr(self, x: np.ndarray | float, name: str, positive: bool = False) -> np.ndarray:
+        a = np.asarray(x, dtype=float)
+        try:
+            a = np.broadcast_to(a, self.shape).copy()
+        except ValueError:
+            raise ValueError(f"NeuralController: {name} of shape {np.shape(x)} does not broadcast to "
+                             f"(n_sims, n_muscles) = {self.shape}") from None
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"NeuralController: {name} has non-finite values")
+        if positive and np.any(a <= 0):
+            raise ValueError(f"NeuralController: {name} must be > 0")
+        return a
+
+    def set_params(self, u_ff: np.ndarray | None = None, kp: np.ndarray | None = None,
+                   kd: np.ndarray | None = None, L0: np.ndarray | None = None,
+                   Ldot0: np.ndarray | float | None = None) -> None:
+        """Replace any of u_ff, kp, kd, L0 (m), Ldot0 (m/s); they act on sensing from this tick's
+        output of the τ_fb line on (excitations already in the τ_trans line are kept)."""
+        if u_ff is not None:
+            self.u_ff = self._arr(u_ff, "u_ff")
+        if kp is not None:
+            self.kp = self._arr(kp, "kp")
+        if kd is not None:
+            self.kd = self._arr(kd, "kd")
+        if L0 is not None:
+            self.L0 = self._arr(L0, "L0", positive=True)
+        if Ldot0 is not None:
+            self.Ldot0 = self._arr(Ldot0, "Ldot0")
+
+    def _check(self, x: np.ndarray, name: str) -> np.ndarray:
+        a = np.asarray(x, dtype=float)
+        if a.shape != self.shape:
+            raise ValueError(f"NeuralController: {name} must have shape {self.shape}, got {a.shape}")
+        return a
+
+    def excitation_for_future(self, L: np.ndarray, Ldot: np.ndarray) -> np.ndarray:
+        """Excitation (B, M) computed from the sensing (L m, L̇ m/s) of tick k; it acts at tick
+        k + n_fb + n_trans (the live node stamps it with that time). Stateless."""
+        L = self._check(L, "L")
+        Ldot = self._check(Ldot, "Ldot")
+        return self.u_ff + self.kp * ((L - self.L0) / self.L0) + self.kd * ((Ldot - self.Ldot0) / self.v_max)
+
+    def initial_excitation(self, L_initial: np.ndarray) -> np.ndarray:
+        """Excitation acting at the ticks 0 … n_fb + n_trans − 1 (sensing (L_initial, 0) before t = 0)."""
+        L = self._check(L_initial, "L_initial")
+        return self.excitation_for_future(L, np.zeros(self.shape))
+
+    def reset(self, L_initial: np.ndarray) -> None:
+        """Pre-fill the τ_fb line with (L_initial, L̇ = 0) and the τ_trans line with the excitation
+        those give. L_initial (B, M) m."""
+        L = self._check(L_initial, "L_initial")
+        self._sense.reset(np.stack([L, np.zeros(self.shape)]))
+        self._trans.reset(self.initial_excitation(L))
+        self._ready = True
+
+    def step(self, L: np.ndarray, Ldot: np.ndarray) -> np.ndarray:
+        """Take the sensing of this tick (L m, L̇ m/s, each (B, M)) and return the excitation (B, M)
+        acting at this tick: u_ff + PD of the sensing n_fb + n_trans ticks ago."""
+        if not self._ready:
+            raise RuntimeError("NeuralController.step called before reset(L_initial)")
+        L = self._check(L, "L")
+        Ldot = self._check(Ldot, "Ldot")
+        delayed = self._sense.push(np.stack([L, Ldot]))
+        e = self.excitation_for_future(delayed[0], delayed[1])
+        return self._trans.push(e)

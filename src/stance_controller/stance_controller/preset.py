@@ -1,0 +1,267 @@
+"""Controller presets: YAML load / validate / save (schema in models/presets/SCHEMA.md).
+
+A preset holds everything the controller needs besides the model: delays (s), initial and
+objective postures (rad, OpenSim coordinate names and signs, ``stance_sim.model.JOINT_NAMES``),
+the 35 feed-forward excitations (one per left/right muscle pair, dimensionless), the 18 feedback
+gains (``gains.GAIN_NAMES``, dimensionless) and provenance. ``kind: gains_only`` presets carry no
+u_ff (e.g. gains published without their u_ff); they cannot drive a controller on their own.
+
+The ``validate_*`` functions raise :class:`stance_sim.errors.PresetError` naming the field and are
+meant for ROS parameter callbacks as well as for files.
+"""
+from __future__ import annotations
+
+import math
+import re
+import warnings
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from stance_sim.errors import PresetError
+from stance_sim.timing import ticks
+
+from .gains import GAIN_NAMES
+
+#: Joint coordinates of a posture, in ``stance_sim.model.JOINT_NAMES`` order (paper q1..q7).
+JOINT_NAMES: tuple[str, ...] = (
+    "lumbar_extension", "hip_flexion_r", "knee_angle_r", "ankle_angle_r",
+    "hip_flexion_l", "knee_angle_l", "ankle_angle_l",
+)
+N_PAIRS = 35
+MODELS = ("stance70",)
+MUSCLE_SETS = ("gait2392", "toy")
+KINDS = ("full", "gains_only")
+TOP_KEYS = ("name", "kind", "model", "muscle_set", "delays", "posture", "u_ff", "gains", "provenance")
+_NAME_RE = re.compile(r"^[A-Za-z0-9_.\-]+$")
+
+
+def _number(value: Any, where: str) -> float:
+    """A finite float from an int/float (bools and strings are refused, with a YAML hint)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        hint = ""
+        if isinstance(value, str):
+            try:
+                float(value)
+                hint = " (YAML 1.1 reads exponents without a dot, e.g. 4e-2, as text: write 4.0e-2)"
+            except ValueError:
+                pass
+        raise PresetError(f"{where}: expected a number, got {value!r}{hint}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise PresetError(f"{where}: value must be finite, got {value!r}")
+    return v
+
+
+def _mapping(value: Any, where: str) -> Mapping:
+    if not isinstance(value, Mapping):
+        raise PresetError(f"{where}: expected a mapping, got {type(value).__name__}")
+    return value
+
+
+def _named_values(mapping: Any, names: Sequence[str] | None, count: int, where: str) -> dict[str, float]:
+    m = _mapping(mapping, where)
+    bad_keys = [k for k in m if not isinstance(k, str)]
+    if bad_keys:
+        raise PresetError(f"{where}: names must be strings, got {bad_keys!r}")
+    if names is not None:
+        unknown = [k for k in m if k not in names]
+        missing = [n for n in names if n not in m]
+        if unknown:
+            raise PresetError(f"{where}: unknown names {unknown}")
+        if missing:
+            raise PresetError(f"{where}: missing names {missing}")
+    if len(m) != count:
+        raise PresetError(f"{where}: expected {count} values, got {len(m)}")
+    order = list(names) if names is not None else list(m)
+    return {k: _number(m[k], f"{where}.{k}") for k in order}
+
+
+def validate_gains(mapping: Mapping[str, Any]) -> dict[str, float]:
+    """The 18 feedback gains as floats in GAIN_NAMES order; PresetError on wrong names/values."""
+    return _named_values(mapping, GAIN_NAMES, len(GAIN_NAMES), "gains")
+
+
+def validate_uff(mapping: Mapping[str, Any], pair_names: Sequence[str] | None = None) -> dict[str, float]:
+    """The 35 u_ff values (excitations in [0, 1]) as floats, in ``pair_names`` order when given.
+
+    ``pair_names`` is the model's ``StanceModel.pair_names``; without it only count and values
+    are checked.
+    """
+    if pair_names is not None and len(pair_names) != N_PAIRS:
+        raise PresetError(f"u_ff: the model gives {len(pair_names)} pair names, expected {N_PAIRS}")
+    out = _named_values(mapping, pair_names, N_PAIRS, "u_ff")
+    for k, v in out.items():
+        if not 0.0 <= v <= 1.0:
+            raise PresetError(f"u_ff.{k}: an excitation must lie in [0, 1], got {v!r}")
+    return out
+
+
+def validate_delays(tau_fb: Any, tau_trans: Any, period: float | None = None) -> tuple[float, float]:
+    """(tau_fb, tau_trans) in s; each finite, ≥ 0 and, when ``period`` (s) is given, a multiple of it."""
+    out = []
+    for name, value in (("tau_fb", tau_fb), ("tau_trans", tau_trans)):
+        v = _number(value, f"delays.{name}")
+        if v < 0:
+            raise PresetError(f"delays.{name}: a delay must be ≥ 0 s, got {v!r}")
+        if period is not None:
+            try:
+                ticks(v, period)
+            except ValueError as exc:
+                raise PresetError(f"delays.{name}: {v!r} s is not a multiple of the control period "
+                                  f"{period!r} s ({exc})") from None
+        out.append(v)
+    return out[0], out[1]
+
+
+def validate_posture(mapping: Any, where: str = "posture") -> dict[str, float]:
+    """Seven joint angles in rad (JOINT_NAMES order); |q| > π is refused (degrees by mistake?)."""
+    out = _named_values(mapping, JOINT_NAMES, len(JOINT_NAMES), where)
+    for k, v in out.items():
+        if abs(v) > math.pi:
+            raise PresetError(f"{where}.{k}: {v!r} rad is outside [−π, π] (angles are in radians)")
+    return out
+
+
+@dataclass
+class Preset:
+    """A validated controller preset (units: s, rad, dimensionless gains/excitations)."""
+
+    name: str
+    tau_fb: float
+    tau_trans: float
+    initial_posture: dict[str, float]
+    objective_posture: dict[str, float]
+    gains: dict[str, float]
+    u_ff: dict[str, float] | None = None
+    kind: str = "full"
+    model: str = "stance70"
+    muscle_set: str = "gait2392"
+    provenance: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def complete(self) -> bool:
+        """True when the preset can drive the controller (it has u_ff)."""
+        return self.u_ff is not None
+
+    def gains_array(self) -> np.ndarray:
+        """(18,) gains in GAIN_NAMES order."""
+        return np.array([self.gains[n] for n in GAIN_NAMES])
+
+    def u_ff_array(self, pair_names: Sequence[str]) -> np.ndarray:
+        """(35,) u_ff in the model's pair order (expand with ``neural.expand_pairs``)."""
+        if self.u_ff is None:
+            raise PresetError(f"u_ff: preset {self.name!r} is kind {self.kind!r} and has no u_ff")
+        validate_uff(self.u_ff, pair_names)
+        return np.array([self.u_ff[n] for n in pair_names])
+
+    def posture_array(self, which: str = "objective") -> np.ndarray:
+        """(7,) posture in rad, JOINT_NAMES order; ``which`` is 'initial' or 'objective'."""
+        if which not in ("initial", "objective"):
+            raise ValueError(f"posture_array: which must be 'initial' or 'objective', got {which!r}")
+        p = self.initial_posture if which == "initial" else self.objective_posture
+        return np.array([p[n] for n in JOINT_NAMES])
+
+    def to_dict(self) -> dict[str, Any]:
+        """The YAML document (plain Python types)."""
+        d: dict[str, Any] = {
+            "name": self.name, "kind": self.kind, "model": self.model, "muscle_set": self.muscle_set,
+            "delays": {"tau_fb": self.tau_fb, "tau_trans": self.tau_trans},
+            "posture": {"initial": dict(self.initial_posture), "objective": dict(self.objective_posture)},
+        }
+        if self.u_ff is not None:
+            d["u_ff"] = dict(self.u_ff)
+        d["gains"] = dict(self.gains)
+        d["provenance"] = dict(self.provenance)
+        return d
+
+
+def _model_pair_names() -> Sequence[str] | None:
+    try:
+        from stance_sim.model import load_model  # noqa: PLC0415 - optional until the model card exists
+        return list(load_model().pair_names)
+    except Exception as exc:  # model card or loader unavailable
+        warnings.warn(f"u_ff pair names not checked against the model ({exc}); pass pair_names",
+                      stacklevel=3)
+        return None
+
+
+def validate(doc: Any, pair_names: Sequence[str] | None = None, period: float | None = None) -> Preset:
+    """A :class:`Preset` from a parsed YAML document; PresetError naming the first bad field.
+
+    pair_names: the model's 35 pair names (u_ff keys are checked against them when given).
+    period: control period in s; when given, the delays must be multiples of it.
+    """
+    d = _mapping(doc, "preset")
+    unknown = [k for k in d if k not in TOP_KEYS]
+    if unknown:
+        raise PresetError(f"preset: unknown fields {unknown} (allowed: {TOP_KEYS})")
+    kind = d.get("kind", "full")
+    if kind not in KINDS:
+        raise PresetError(f"kind: must be one of {KINDS}, got {kind!r}")
+    required = ["name", "model", "muscle_set", "delays", "posture", "gains"] + (["u_ff"] if kind == "full" else [])
+    missing = [k for k in required if d.get(k) is None]
+    if missing:
+        raise PresetError(f"preset: missing fields {missing}")
+    name = d["name"]
+    if not isinstance(name, str) or not _NAME_RE.match(name):
+        raise PresetError(f"name: expected letters, digits, '_', '.', '-', got {name!r}")
+    if d["model"] not in MODELS:
+        raise PresetError(f"model: must be one of {MODELS}, got {d['model']!r}")
+    if d["muscle_set"] not in MUSCLE_SETS:
+        raise PresetError(f"muscle_set: must be one of {MUSCLE_SETS}, got {d['muscle_set']!r}")
+    delays = _mapping(d["delays"], "delays")
+    extra = [k for k in delays if k not in ("tau_fb", "tau_trans")]
+    if extra or "tau_fb" not in delays or "tau_trans" not in delays:
+        raise PresetError(f"delays: expected exactly tau_fb and tau_trans, got {list(delays)}")
+    tau_fb, tau_trans = validate_delays(delays["tau_fb"], delays["tau_trans"], period)
+    posture = _mapping(d["posture"], "posture")
+    if sorted(posture) != ["initial", "objective"]:
+        raise PresetError(f"posture: expected exactly initial and objective, got {list(posture)}")
+    initial = validate_posture(posture["initial"], "posture.initial")
+    objective = validate_posture(posture["objective"], "posture.objective")
+    u_ff = None
+    if kind == "full":
+        u_ff = validate_uff(d["u_ff"], pair_names)
+    elif d.get("u_ff") is not None:
+        raise PresetError("u_ff: a gains_only preset must not carry u_ff (use kind: full)")
+    gains = validate_gains(d["gains"])
+    prov = d.get("provenance") or {}
+    prov = dict(_mapping(prov, "provenance"))
+    return Preset(name=name, kind=kind, model=d["model"], muscle_set=d["muscle_set"], tau_fb=tau_fb,
+                  tau_trans=tau_trans, initial_posture=initial, objective_posture=objective,
+                  u_ff=u_ff, gains=gains, provenance=prov)
+
+
+def load_preset(path: str | Path, pair_names: Sequence[str] | None = None,
+                period: float | None = None) -> Preset:
+    """Read and validate a preset YAML file.
+
+    pair_names: the model's pair names; when None they are taken from ``stance_sim.model.load_model()``
+    if that loads (otherwise a warning says that only the u_ff count and values were checked).
+    period: control period (s) the delays must divide, when given.
+    """
+    p = Path(path)
+    try:
+        doc = yaml.safe_load(p.read_text())
+    except OSError as exc:
+        raise PresetError(f"preset file {p}: cannot read ({exc})") from None
+    except yaml.YAMLError as exc:
+        raise PresetError(f"preset file {p}: invalid YAML ({exc})") from None
+    if pair_names is None and isinstance(doc, Mapping) and doc.get("u_ff") is not None:
+        pair_names = _model_pair_names()
+    try:
+        return validate(doc, pair_names=pair_names, period=period)
+    except PresetError as exc:
+        raise PresetError(f"preset file {p}: {exc}") from None
+
+
+def save_preset(preset: Preset, path: str | Path) -> None:
+    """Validate and write ``preset`` as YAML (floats written exactly: a load gives equal values)."""
+    doc = preset.to_dict()
+    validate(doc)  # refuse to write what could not be read back
+    Path(path).write_text(yaml.safe_dump(doc, sort_keys=False, default_flow_style=False))

@@ -1,0 +1,247 @@
+"""Read a recorded stance bag (or a direct-mode trajectory .npz) into numpy arrays, no rclpy.
+
+Time base: each stream's time is its messages' ``header.stamp`` (sim time at which the plant
+sampled the state); /clock and bag timestamps (the latest /clock at reception) are kept only
+for the clock stream. Units and frames as in docs/architecture.md (world: x anterior, y left,
+z up; joints in rad with OpenSim signs).
+"""
+from __future__ import annotations
+
+import pathlib
+from dataclasses import dataclass, field
+
+import numpy as np
+import yaml
+from rosbags.highlevel import AnyReader
+
+from .bagwriter import BagWriter, typestore
+
+
+class BagFormatError(ValueError):
+    """The bag or run directory lacks what the evaluation needs (names the topic or field)."""
+
+
+@dataclass
+class Stream:
+    """One topic's samples: t (N,) s and values (N, ...)."""
+
+    t: np.ndarray
+    values: np.ndarray
+    names: list[str] = field(default_factory=list)
+    extra: np.ndarray | None = None   # e.g. excitation beside activation, velocities beside positions
+
+
+@dataclass
+class StanceRecording:
+    """Arrays read from one recording. Missing topics are None."""
+
+    source: str
+    com: Stream | None = None            # (N, 3) m
+    com_velocity: Stream | None = None   # (N, 3) m/s
+    cop: Stream | None = None            # (N, 3) m
+    joints: Stream | None = None         # (N, J) rad/m, names = joint names; extra = velocities
+    activation: Stream | None = None     # (N, 70), names = muscles; extra = excitation
+    clock: np.ndarray | None = None      # (N,) s, /clock values
+    status: list[dict] = field(default_factory=list)  # {t, level, message, values}
+    counts: dict[str, int] = field(default_factory=dict)
+    types: dict[str, str] = field(default_factory=dict)
+
+    def require(self, name: str) -> Stream:
+        s = getattr(self, name)
+        if s is None or len(s.t) == 0:
+            raise BagFormatError(f"{self.source}: no samples for '{name}' (topic {TOPIC_OF[name]})")
+        return s
+
+    @property
+    def failed(self) -> dict | None:
+        """The first status with level ERROR (failure), or None."""
+        for s in self.status:
+            if s["level"] >= 2:
+                return s
+        return None
+
+
+TOPIC_OF = {"com": "/stance/com", "com_velocity": "/stance/com_velocity", "cop": "/stance/cop",
+            "joints": "/joint_states", "activation": "/stance/activation", "clock": "/clock",
+            "status": "/stance/status"}
+
+
+def _level(v) -> int:
+    """DiagnosticStatus.level (ROS 'byte': int, bytes or numpy scalar) as int."""
+    if isinstance(v, (bytes, bytearray)):
+        return int.from_bytes(v, "little")
+    return int(v)
+
+
+def _stamp(h) -> float:
+    return h.stamp.sec + 1e-9 * h.stamp.nanosec
+
+
+def find_bag(path: str | pathlib.Path) -> pathlib.Path:
+    """The bag directory at ``path`` or the single bag directly inside it (a run directory)."""
+    p = pathlib.Path(path)
+    if (p / "metadata.yaml").exists():
+        return p
+    if p.is_dir():
+        bags = sorted(d for d in p.iterdir() if (d / "metadata.yaml").exists())
+        if len(bags) == 1:
+            return bags[0]
+        if len(bags) > 1:
+            raise BagFormatError(f"{p}: holds several bags ({', '.join(b.name for b in bags)}); name one")
+    raise BagFormatError(f"{p}: not a rosbag2 directory (no metadata.yaml) and no bag inside it")
+
+
+def read_metadata(bag: str | pathlib.Path) -> dict:
+    """The parsed rosbag2_bagfile_information of a bag's metadata.yaml."""
+    with open(pathlib.Path(bag) / "metadata.yaml", encoding="utf-8") as f:
+        return yaml.safe_load(f)["rosbag2_bagfile_information"]
+
+
+def read_bag(path: str | pathlib.Path, topics: list[str] | None = None) -> StanceRecording:
+    """Read the evaluation topics of a bag (MCAP or sqlite3) into a StanceRecording."""
+    bag = find_bag(path)
+    rec = StanceRecording(source=str(bag))
+    want = set(TOPIC_OF.values()) if topics is None else set(topics)
+    acc: dict[str, list] = {k: [] for k in TOPIC_OF}
+    names: dict[str, list[str]] = {}
+    clock = []
+    with AnyReader([bag], default_typestore=typestore()) as reader:
+        for c in reader.connections:
+            rec.types[c.topic] = c.msgtype
+        conns = [c for c in reader.connections if c.topic in want]
+        for conn, _ts, raw in reader.messages(connections=conns):
+            rec.counts[conn.topic] = rec.counts.get(conn.topic, 0) + 1
+            msg = reader.deserialize(raw, conn.msgtype)
+            topic = conn.topic
+            if topic == "/clock":
+                clock.append(msg.clock.sec + 1e-9 * msg.clock.nanosec)
+            elif topic in ("/stance/com", "/stance/cop"):
+                key = "com" if topic == "/stance/com" else "cop"
+                acc[key].append((_stamp(msg.header), (msg.point.x, msg.point.y, msg.point.z)))
+            elif topic == "/stance/com_velocity":
+                acc["com_velocity"].append((_stamp(msg.header), (msg.vector.x, msg.vector.y, msg.vector.z)))
+            elif topic in ("/joint_states", "/stance/activation"):
+                key = "joints" if topic == "/joint_states" else "activation"
+                if key not in names:
+                    names[key] = list(msg.name)
+                elif list(msg.name) != names[key] and len(msg.name) > 0:
+                    raise BagFormatError(f"{bag}: {topic}: joint/muscle names change between messages")
+                vel = np.asarray(msg.velocity, dtype=float)
+                acc[key].append((_stamp(msg.header), np.asarray(msg.position, dtype=float),
+                                 vel if vel.size == len(msg.position) else None))
+            elif topic == "/stance/status":
+                vals = {kv.key: kv.value for kv in msg.values}
+                t = float(vals["time"]) if "time" in vals else (clock[-1] if clock else float("nan"))
+                rec.status.append({"t": t, "level": _level(msg.level), "message": msg.message, "values": vals})
+    for key in ("com", "cop", "com_velocity"):
+        if acc[key]:
+            t = np.array([a[0] for a in acc[key]])
+            v = np.array([a[1] for a in acc[key]], dtype=float)
+            setattr(rec, key, _sorted_stream(t, v))
+    for key in ("joints", "activation"):
+        if acc[key]:
+            t = np.array([a[0] for a in acc[key]])
+            v = np.stack([a[1] for a in acc[key]])
+            ex = np.stack([a[2] for a in acc[key]]) if all(a[2] is not None for a in acc[key]) else None
+            setattr(rec, key, _sorted_stream(t, v, names.get(key, []), ex))
+    rec.clock = np.asarray(clock, dtype=float) if clock else None
+    return rec
+
+
+def _sorted_stream(t, v, names=None, extra=None) -> Stream:
+    """Sort by time and drop duplicate stamps (keeps the first), so time is strictly increasing."""
+    order = np.argsort(t, kind="stable")
+    t, v = t[order], v[order]
+    keep = np.concatenate([[True], np.diff(t) > 0])
+    extra = None if extra is None else extra[order][keep]
+    return Stream(t[keep], v[keep], list(names or []), extra)
+
+
+def read_npz(path: str | pathlib.Path) -> StanceRecording:
+    """Read a direct-mode trajectory (.npz with 't' (T,), 'com', 'cop' (T,[1,]3), 'q' (T,[1,]7),
+    'activation' (T,[1,]70), optional 'com_vel', 'joint_names', 'muscle_names'); batch index 0."""
+    p = pathlib.Path(path)
+    d = np.load(p, allow_pickle=False)
+    if "t" not in d:
+        raise BagFormatError(f"{p}: missing array 't'")
+    t = np.asarray(d["t"], dtype=float)
+
+    def arr(k):
+        if k not in d:
+            return None
+        a = np.asarray(d[k], dtype=float)
+        return a[:, 0] if a.ndim == 3 else a
+
+    rec = StanceRecording(source=str(p))
+    jn = [str(x) for x in d["joint_names"]] if "joint_names" in d else []
+    mn = [str(x) for x in d["muscle_names"]] if "muscle_names" in d else []
+    for key, k, names in (("com", "com", None), ("cop", "cop", None), ("com_velocity", "com_vel", None),
+                          ("joints", "q", jn), ("activation", "activation", mn)):
+        a = arr(k)
+        if a is not None:
+            setattr(rec, key, Stream(t, a, names or []))
+    return rec
+
+
+def read_recording(path: str | pathlib.Path) -> StanceRecording:
+    """A bag directory, a run directory holding one bag, or a trajectory .npz."""
+    p = pathlib.Path(path)
+    if p.suffix == ".npz":
+        return read_npz(p)
+    if p.is_dir() and not (p / "metadata.yaml").exists() and (p / "trajectory.npz").exists():
+        return read_npz(p / "trajectory.npz")
+    return read_bag(p)
+
+
+# --------------------------------------------------------------------------------------------
+# synthetic bags (tests, examples): the contract topics from arrays, written with rosbags
+# --------------------------------------------------------------------------------------------
+def write_synthetic_bag(path: str | pathlib.Path, t: np.ndarray, com: np.ndarray, cop: np.ndarray,
+                        q: np.ndarray, joint_names: list[str], activation: np.ndarray,
+                        muscle_names: list[str], storage: str = "mcap",
+                        fail_time: float | None = None, fail_reason: str = "com_low") -> pathlib.Path:
+    """Write /clock, /stance/com, /stance/com_velocity, /stance/cop, /joint_states,
+    /stance/activation and /stance/status (one OK at start, one ERROR at ``fail_time`` if given)
+    for samples t (T,) s; bag timestamps = header stamps."""
+    ts = typestore()
+    T = ts.types
+    Header, Time = T["std_msgs/msg/Header"], T["builtin_interfaces/msg/Time"]
+    Point, PS = T["geometry_msgs/msg/Point"], T["geometry_msgs/msg/PointStamped"]
+    V3, V3S = T["geometry_msgs/msg/Vector3"], T["geometry_msgs/msg/Vector3Stamped"]
+    JS, Clock = T["sensor_msgs/msg/JointState"], T["rosgraph_msgs/msg/Clock"]
+    DS, KV = T["diagnostic_msgs/msg/DiagnosticStatus"], T["diagnostic_msgs/msg/KeyValue"]
+    t = np.asarray(t, dtype=float)
+    com_vel = np.gradient(np.asarray(com, dtype=float), t, axis=0)
+    out = pathlib.Path(path)
+    topics = {"/clock": "rosgraph_msgs/msg/Clock", "/stance/com": "geometry_msgs/msg/PointStamped",
+              "/stance/com_velocity": "geometry_msgs/msg/Vector3Stamped",
+              "/stance/cop": "geometry_msgs/msg/PointStamped", "/joint_states": "sensor_msgs/msg/JointState",
+              "/stance/activation": "sensor_msgs/msg/JointState",
+              "/stance/status": "diagnostic_msgs/msg/DiagnosticStatus"}
+    with BagWriter(out, storage) as w:
+        for tp, ty in topics.items():
+            w.add_topic(tp, ty)
+
+        def status(tk, level, message, ep=0):
+            vals = [KV("time", f"{tk:.6f}"), KV("t_fail", "nan" if level == 0 else f"{tk:.6f}"),
+                    KV("episode", str(ep))]
+            msg = DS(level=level, name="stance/plant",
+                     message=message, hardware_id="", values=vals)
+            return w.serialize(msg, "diagnostic_msgs/msg/DiagnosticStatus")
+
+        for k, tk in enumerate(t):
+            ns = int(round(tk * 1e9))
+            hdr = Header(stamp=Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000), frame_id="world")
+            if k == 0:
+                w.write("/stance/status", ns, status(tk, 0, ""))
+            w.write("/clock", ns, w.serialize(Clock(clock=hdr.stamp), "rosgraph_msgs/msg/Clock"))
+            w.write("/stance/com", ns, w.serialize(PS(header=hdr, point=Point(*map(float, com[k]))), topics["/stance/com"]))
+            w.write("/stance/com_velocity", ns, w.serialize(V3S(header=hdr, vector=V3(*map(float, com_vel[k]))), topics["/stance/com_velocity"]))
+            w.write("/stance/cop", ns, w.serialize(PS(header=hdr, point=Point(*map(float, cop[k]))), topics["/stance/cop"]))
+            w.write("/joint_states", ns, w.serialize(JS(header=hdr, name=list(joint_names), position=np.asarray(q[k], float),
+                                                        velocity=np.zeros(len(joint_names)), effort=np.zeros(0)), topics["/joint_states"]))
+            w.write("/stance/activation", ns, w.serialize(JS(header=hdr, name=list(muscle_names), position=np.asarray(activation[k], float),
+                                                             velocity=np.asarray(activation[k], float), effort=np.zeros(0)), topics["/stance/activation"]))
+            if fail_time is not None and k > 0 and t[k - 1] < fail_time <= tk:
+                w.write("/stance/status", ns, status(tk, 2, fail_reason))
+    return out

@@ -1,0 +1,60 @@
+"""`stance-eval`: metrics and reports from a bag, a run directory or a trajectory .npz.
+
+  stance-eval metrics BAG [--window T0 T1] [--side r|l|both] [--emg-ranges FILE]   → JSON on stdout
+  stance-eval report BAG_OR_RUN_DIR [--out DIR] [--paper-uff 2.07] [...]           → report.md, PNGs, metrics.json
+"""
+from __future__ import annotations
+
+import argparse
+import pathlib
+import sys
+
+from .bagio import BagFormatError, read_recording
+from .jsonutil import dumps
+from .metrics import DEFAULT_WINDOW
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("path", help="bag directory, run directory holding one bag, or trajectory .npz")
+    p.add_argument("--window", nargs=2, type=float, metavar=("T0", "T1"), default=list(DEFAULT_WINDOW),
+                   help="analysis window in s of sim time (default 30 60, Jiang 2016 Table 4)")
+    p.add_argument("--whole", action="store_true", help="use the whole recording as the window")
+    p.add_argument("--side", choices=["r", "l", "both"], default="r", help="side for joints and muscles")
+    p.add_argument("--emg-ranges", help="YAML of EMG reference ranges (default: the shipped, sourced bounds)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="stance-eval", description="Evaluate a recorded stance episode.")
+    sub = p.add_subparsers(dest="cmd", required=True)
+    m = sub.add_parser("metrics", help="print the metrics as JSON")
+    _common(m)
+    r = sub.add_parser("report", help="write a markdown report with figures and metrics.json")
+    _common(r)
+    r.add_argument("--out", help="output directory (default: <path>_report)")
+    r.add_argument("--paper-uff", type=float, default=2.07, help="paper column (||u_ff||) to compare with")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(sys.argv[1:] if argv is None else argv)
+    window = None if args.whole else tuple(args.window)
+    try:
+        rec = read_recording(args.path)
+        if args.cmd == "metrics":
+            from .evaluate import evaluate
+            print(dumps(evaluate(rec, window=window, emg_ranges=args.emg_ranges, side=args.side)))
+        else:
+            from .report import write_report
+            out = pathlib.Path(args.out) if args.out else pathlib.Path(str(pathlib.Path(args.path)).rstrip("/") + "_report")
+            files = write_report(rec, out, window=window, emg_ranges=args.emg_ranges, side=args.side,
+                                 paper_uff=args.paper_uff)
+            for f in files.values():
+                print(f)
+    except (BagFormatError, ValueError, FileNotFoundError) as exc:
+        print(f"stance-eval: error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,218 @@
+"""`stance-record`: record the stance graph's topics into a rosbag2 (MCAP default, or sqlite3).
+
+Raw (serialized) subscriptions are written unchanged with rosbags (stance_eval.bagwriter).
+Bag timestamp of every message = the latest /clock value received before it (sim time of
+reception, ns); messages that arrive before the first /clock are held and stamped with it.
+The sim time of the sampled state is the message's own header.stamp, which stance_eval.bagio
+uses for analysis. The node itself runs on wall time (its timers do not depend on /clock).
+
+QoS: reliable, volatile, keep-last 100 for the per-tick topics, 10 for /stance/status
+(stance_eval.topics.qos_for); the bag's offered-QoS metadata is taken from the publishers seen
+when a topic's first message arrives (so `ros2 bag play` re-offers what the plant offered).
+
+SIGINT / SIGTERM (and the optional sim-time duration limit) stop spinning and close the bag, so
+metadata.yaml and the storage index are always written.
+
+Usage: stance-record [-o DIR] [--storage mcap|sqlite3] [--topics T ...] [--duration S]
+       (or ROS parameters output, storage, topics, duration, discover)
+"""
+from __future__ import annotations
+
+import argparse
+import datetime
+import signal
+import struct
+import sys
+import threading
+
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+
+from .bagwriter import BagWriter, make_qos
+from .topics import CONTRACT_TOPICS, qos_for, ros_type_to_rclpy
+
+_PENDING_MAX = 100_000
+
+
+def clock_ns_from_cdr(data: bytes) -> int:
+    """Sim time (ns) of a serialized rosgraph_msgs/Clock (CDR: 4-byte header, int32 sec, uint32 nanosec)."""
+    if len(data) < 12:
+        raise ValueError(f"/clock: serialized message too short ({len(data)} bytes)")
+    endian = "<" if data[1] & 1 else ">"
+    sec, nsec = struct.unpack_from(endian + "iI", data, 4)
+    return sec * 1_000_000_000 + nsec
+
+
+def _qos_profile(topic: str) -> QoSProfile:
+    spec = qos_for(topic)
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=spec.depth,
+                      reliability=ReliabilityPolicy.RELIABLE if spec.reliability == "reliable"
+                      else ReliabilityPolicy.BEST_EFFORT, durability=DurabilityPolicy.VOLATILE)
+
+
+class RecorderNode(Node):
+    """Subscribes raw to ``topics`` (topic → type) and writes a bag to ``output``."""
+
+    def __init__(self, output: str | None = None, storage: str | None = None,
+                 topics: list[str] | None = None, duration: float | None = None,
+                 discover: bool | None = None, **kwargs) -> None:
+        super().__init__("stance_recorder", **kwargs)
+        stamp = datetime.datetime.now().strftime("%Y%m%d_%H%M%S")
+        self.declare_parameter("output", output or f"stance_bag_{stamp}")
+        self.declare_parameter("storage", storage or "mcap")
+        self.declare_parameter("topics", topics or list(CONTRACT_TOPICS))
+        self.declare_parameter("duration", float(duration or 0.0))
+        self.declare_parameter("discover", True if discover is None else bool(discover))
+        gp = self.get_parameter
+        self.output = gp("output").value
+        self.duration = float(gp("duration").value)
+        if self.duration < 0:
+            raise ValueError(f"duration: must be >= 0 s (0 = no limit), got {self.duration}")
+        self.discover = bool(gp("discover").value)
+        self.writer = BagWriter(self.output, gp("storage").value)
+        self.latest_clock_ns: int | None = None
+        self.first_clock_ns: int | None = None
+        self.done = threading.Event()
+        self._pending: list[tuple[str, bytes]] = []
+        self._subs: dict[str, object] = {}
+        self._lock = threading.Lock()
+        self._types: dict[str, str] = {}
+        for t in gp("topics").value:
+            self._subscribe(t, CONTRACT_TOPICS.get(t))
+        if self.discover:
+            self._timer = self.create_timer(1.0, self._discover)
+        self.get_logger().info(f"recording {len(self._subs)} topics to {self.output} ({self.writer.storage})")
+
+    # -- subscriptions ------------------------------------------------------------------------
+    def _subscribe(self, topic: str, msgtype: str | None) -> None:
+        if topic in self._subs:
+            return
+        if msgtype is None:
+            found = dict(self.get_topic_names_and_types()).get(topic)
+            if not found:
+                self.get_logger().warn(f"topic {topic}: type unknown until a publisher appears")
+                self._subs[topic] = None
+                return
+            msgtype = found[0]
+        cls = ros_type_to_rclpy(msgtype)
+        if topic == "/clock":
+            cb = self._on_clock
+        else:
+            def cb(data: bytes, topic=topic) -> None:
+                self._on_message(topic, data)
+        self._types[topic] = msgtype
+        self._subs[topic] = self.create_subscription(cls, topic, cb, _qos_profile(topic), raw=True)
+
+    def _discover(self) -> None:
+        for name, types in self.get_topic_names_and_types():
+            if (name.startswith("/stance/") and name not in self._subs) or \
+                    (name in self._subs and self._subs[name] is None):
+                if types:
+                    self._subs.pop(name, None)
+                    self._subscribe(name, types[0])
+
+    def _register(self, topic: str) -> None:
+        if topic in self.writer.counts:
+            return
+        offered = []
+        try:
+            for info in self.get_publishers_info_by_topic(topic):
+                q = info.qos_profile
+                offered.append(make_qos(
+                    "best_effort" if q.reliability == ReliabilityPolicy.BEST_EFFORT else "reliable",
+                    max(int(q.depth), 1),
+                    "transient_local" if q.durability == DurabilityPolicy.TRANSIENT_LOCAL else "volatile"))
+        except Exception:  # graph query failure: fall back to our own QoS
+            offered = []
+        spec = qos_for(topic)
+        self.writer.add_topic(topic, self._types[topic], offered or [make_qos(spec.reliability, spec.depth)])
+
+    # -- callbacks ----------------------------------------------------------------------------
+    def _on_clock(self, data: bytes) -> None:
+        ns = clock_ns_from_cdr(data)
+        with self._lock:
+            if self.done.is_set():
+                return
+            self.latest_clock_ns = ns
+            if self.first_clock_ns is None:
+                self.first_clock_ns = ns
+            self._write("/clock", ns, data)
+            if self._pending:
+                for topic, d in self._pending:
+                    self._write(topic, ns, d)
+                self._pending.clear()
+            if self.duration > 0 and ns - self.first_clock_ns >= self.duration * 1e9:
+                self.get_logger().info(f"duration limit {self.duration} s of sim time reached")
+                self.done.set()
+
+    def _on_message(self, topic: str, data: bytes) -> None:
+        with self._lock:
+            if self.done.is_set():
+                return
+            if self.latest_clock_ns is None:
+                if len(self._pending) < _PENDING_MAX:
+                    self._pending.append((topic, bytes(data)))
+                return
+            self._write(topic, self.latest_clock_ns, data)
+
+    def _write(self, topic: str, ns: int, data: bytes) -> None:
+        self._register(topic)
+        self.writer.write(topic, ns, data)
+
+    def close(self) -> dict[str, int]:
+        """Stop recording and close the bag; returns the message count per topic."""
+        with self._lock:
+            self.done.set()
+            if self._pending:
+                self.get_logger().warn(f"{len(self._pending)} messages arrived without any /clock; not written")
+                self._pending.clear()
+            self.writer.close()
+        return dict(self.writer.counts)
+
+
+def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
+    p = argparse.ArgumentParser(prog="stance-record", description=__doc__.split("\n")[0])
+    p.add_argument("-o", "--output", help="bag directory to create (must not exist)")
+    p.add_argument("--storage", choices=["mcap", "sqlite3"], help="storage plugin (default mcap)")
+    p.add_argument("--topics", nargs="+", help="topics to record (default: the contract topics)")
+    p.add_argument("--duration", type=float, help="stop after this many seconds of sim time")
+    p.add_argument("--no-discover", action="store_true", help="do not add new /stance/* topics")
+    return p.parse_known_args(argv)
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    args, ros_args = parse_args(argv)
+    stop = threading.Event()
+
+    def on_signal(signum, _frame):
+        stop.set()
+
+    rclpy.init(args=["stance-record", *ros_args], signal_handler_options=SignalHandlerOptions.NO)
+    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    node = None
+    try:
+        node = RecorderNode(output=args.output, storage=args.storage, topics=args.topics,
+                            duration=args.duration, discover=False if args.no_discover else None)
+        ex = SingleThreadedExecutor()
+        ex.add_node(node)
+        while not stop.is_set() and not node.done.is_set() and rclpy.ok():
+            ex.spin_once(timeout_sec=0.1)
+    finally:
+        if node is not None:
+            counts = node.close()
+            node.get_logger().info(f"bag closed: {node.output} ({sum(counts.values())} messages)")
+            print(f"stance-record: wrote {sum(counts.values())} messages to {node.output}", flush=True)
+            node.destroy_node()
+        for s, h in old.items():
+            signal.signal(s, h)
+        if rclpy.ok():
+            rclpy.shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

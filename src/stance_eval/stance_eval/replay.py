@@ -1,0 +1,106 @@
+"""`stance-replay BAG [--rate R] [--topics ...] [--loop]`: republish a recorded bag with /clock.
+
+Messages are published raw (rclpy ``Publisher.publish(bytes)`` sends serialized CDR as is), in
+bag-timestamp order. The recorded /clock messages are republished as recorded; when the bag has
+no /clock, one is synthesised from the bag timestamps (one per distinct timestamp). Pacing:
+bag time advances ``rate`` times faster than wall time (real-time factor; 0 = as fast as
+possible). QoS: reliable, keep-last 100 (10 for /stance/status), volatile.
+"""
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import time
+
+import rclpy
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+from rosbags.highlevel import AnyReader
+
+from .bagio import find_bag
+from .bagwriter import typestore
+from .recorder_node import _qos_profile
+from .topics import ros_type_to_rclpy
+
+
+def _clock_cdr(ns: int) -> bytes:
+    import struct
+    sec, nsec = divmod(int(ns), 1_000_000_000)
+    return b"\x00\x01\x00\x00" + struct.pack("<iI", sec, nsec)
+
+
+def replay(node: Node, bag, rate: float = 1.0, topics: list[str] | None = None,
+           loop: bool = False, should_stop=lambda: False, discovery_wait: float = 0.5) -> int:
+    """Publish the bag's messages from ``node``; returns the number published.
+
+    ``discovery_wait`` (wall s) passes between creating the publishers and the first message."""
+    if rate < 0:
+        raise ValueError(f"rate: must be >= 0 (0 = as fast as possible), got {rate}")
+    path = find_bag(bag)
+    n = 0
+    pubs: dict[str, object] = {}
+    with AnyReader([path], default_typestore=typestore()) as reader:
+        conns = [c for c in reader.connections if topics is None or c.topic in topics or c.topic == "/clock"]
+        if topics is not None:
+            missing = sorted(set(topics) - {c.topic for c in reader.connections})
+            if missing:
+                raise ValueError(f"topics: not in the bag: {', '.join(missing)}")
+        for c in conns:
+            if c.topic not in pubs:
+                pubs[c.topic] = node.create_publisher(ros_type_to_rclpy(c.msgtype), c.topic, _qos_profile(c.topic))
+        has_clock = "/clock" in pubs
+        if not has_clock:
+            from rosgraph_msgs.msg import Clock
+            pubs["/clock"] = node.create_publisher(Clock, "/clock", _qos_profile("/clock"))
+        time.sleep(discovery_wait)   # let subscribers match the new publishers
+        while True:
+            t0_bag = None
+            t0_wall = time.monotonic()
+            last_clock = None
+            for conn, ts, raw in reader.messages(connections=conns):
+                if should_stop():
+                    return n
+                if t0_bag is None:
+                    t0_bag = ts
+                if rate > 0:
+                    delay = (ts - t0_bag) * 1e-9 / rate - (time.monotonic() - t0_wall)
+                    if delay > 0:
+                        time.sleep(delay)
+                if not has_clock and ts != last_clock:
+                    pubs["/clock"].publish(_clock_cdr(ts))
+                    last_clock = ts
+                pubs[conn.topic].publish(bytes(raw))
+                n += 1
+            if not loop:
+                return n
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="stance-replay", description=__doc__.split("\n")[0])
+    p.add_argument("bag")
+    p.add_argument("--rate", type=float, default=1.0, help="real-time factor (0 = as fast as possible)")
+    p.add_argument("--topics", nargs="+", help="topics to replay (default: all; /clock always)")
+    p.add_argument("--loop", action="store_true")
+    args, ros_args = p.parse_known_args(sys.argv[1:] if argv is None else argv)
+    stop = []
+    rclpy.init(args=["stance-replay", *ros_args], signal_handler_options=SignalHandlerOptions.NO)
+    old = {s: signal.signal(s, lambda *_: stop.append(1)) for s in (signal.SIGINT, signal.SIGTERM)}
+    node = Node("stance_replay")
+    try:
+        n = replay(node, args.bag, args.rate, args.topics, args.loop, should_stop=lambda: bool(stop))
+        print(f"stance-replay: published {n} messages", flush=True)
+    except ValueError as exc:
+        print(f"stance-replay: error: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        node.destroy_node()
+        for s, h in old.items():
+            signal.signal(s, h)
+        if rclpy.ok():
+            rclpy.shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

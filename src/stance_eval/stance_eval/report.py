@@ -1,0 +1,208 @@
+"""Markdown + PNG report of one recording beside Jiang 2016 and the human data (matplotlib Agg).
+
+Writes into ``out``: report.md, metrics.json, activations.png (Fig 5 analogue), sway.png
+(Figs 6–7), phase_portrait.png (Fig 8), cop_spectrum.png. Lengths in the tables are mm,
+as in the paper's Table 4; everything in metrics.json is SI.
+"""
+from __future__ import annotations
+
+import math
+import pathlib
+
+import numpy as np
+
+from . import emg, metrics
+from .bagio import StanceRecording
+from .evaluate import _on, evaluate
+from .jsonutil import dumps
+from .reference import human_reference, paper_tables
+
+
+def _fmt(v, nd=3) -> str:
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "—"
+    return f"{v:.{nd}f}"
+
+
+def _figures(rec: StanceRecording, res: dict, out: pathlib.Path) -> list[str]:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    files = []
+    w0, w1 = res["sway"]["window"]["used"]
+    t = rec.com.t
+    cop = _on(t, rec.cop)
+    com = rec.com.values
+    # Figs 6-7: CoP AP, CoM AP, CoM height over time
+    fig, ax = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
+    ax[0].plot(t, cop[:, 0], color="green", lw=0.8, label="CoP AP")
+    ax[0].plot(t, com[:, 0], color="red", lw=0.8, label="CoM AP")
+    ax[0].set_ylabel("AP position (m, + anterior)")
+    ax[0].legend(loc="upper right")
+    ax[1].plot(t, com[:, 2], color="blue", lw=0.8)
+    ax[1].set_ylabel("CoM height (m)")
+    ax[1].set_xlabel("sim time (s)")
+    for a in ax:
+        a.axvspan(w0, w1, color="0.9", zorder=0)
+    fig.suptitle("CoP AP, CoM AP and CoM height (window shaded)")
+    fig.tight_layout()
+    fig.savefig(out / "sway.png", dpi=100)
+    plt.close(fig)
+    files.append("sway.png")
+    # Fig 8: phase portrait
+    m = (t >= w0) & (t <= w1)
+    v = _on(t, rec.com_velocity)[:, 0] if rec.com_velocity is not None else np.gradient(com[:, 0], t)
+    fig, ax = plt.subplots(figsize=(5, 4.5))
+    ax.plot(com[m, 0] - com[m, 0].mean(), v[m], lw=0.6)
+    ax.set_xlabel("CoM AP displacement from mean (m)")
+    ax.set_ylabel("CoM AP velocity (m/s)")
+    ax.set_title(f"phase portrait {w0:.0f}–{w1:.0f} s: {res['sway']['phase_portrait']['kind']}")
+    fig.tight_layout()
+    fig.savefig(out / "phase_portrait.png", dpi=100)
+    plt.close(fig)
+    files.append("phase_portrait.png")
+    # CoP AP spectrum
+    tw = t[m]
+    fs = 1.0 / float(np.median(np.diff(tw)))
+    tu, xu = metrics.resample_uniform(tw, cop[m, 0], fs)
+    f, p = metrics.welch_psd(xu[:, 0] if xu.ndim > 1 else xu, fs)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    sel = (f > 0) & (f <= 5)
+    ax.semilogy(f[sel], np.maximum(p[sel], 1e-30))
+    ax.set_xlabel("frequency (Hz)")
+    ax.set_ylabel("CoP AP PSD (m²/Hz)")
+    ax.set_title("CoP AP power spectrum (Welch, Hann, N/2 segments)")
+    fig.tight_layout()
+    fig.savefig(out / "cop_spectrum.png", dpi=100)
+    plt.close(fig)
+    files.append("cop_spectrum.png")
+    # Fig 5: activations against ranges
+    if res.get("emg"):
+        side = next(iter(res["emg"]))
+        rows = res["emg"][side]
+        fig, ax = plt.subplots(figsize=(8, 4))
+        for i, mname in enumerate(emg.MEASURED_MUSCLES):
+            r = rows[mname]
+            lo = 0.0 if r["low"] is None else r["low"]
+            hi = r["high"]
+            if hi is not None or r["low"] is not None:
+                ax.add_patch(plt.Rectangle((i - 0.3, lo), 0.6, (1.0 if hi is None else hi) - lo,
+                                           color="0.8", zorder=0))
+            ax.plot(i, r["activation"], "o", color="red")
+        ax.set_xticks(range(len(emg.MEASURED_MUSCLES)))
+        ax.set_xticklabels([f"{m}\n({rows[m]['model_muscle']})" for m in emg.MEASURED_MUSCLES],
+                           rotation=30, ha="right", fontsize=7)
+        ax.set_ylabel("activation (0–1) / EMG (fraction of MVC)")
+        ax.set_title("mean activation in window (red) vs reference range (grey, where known)")
+        fig.tight_layout()
+        fig.savefig(out / "activations.png", dpi=100)
+        plt.close(fig)
+        files.append("activations.png")
+    return files
+
+
+def _paper_col(tables: dict, uff: float) -> int:
+    norms = tables["u_ff_norms"]
+    i = int(np.argmin([abs(n - uff) for n in norms]))
+    if abs(norms[i] - uff) > 1e-6:
+        raise ValueError(f"paper_uff: {uff} is not one of the paper's ‖u_ff‖ {norms}")
+    return i
+
+
+def render_markdown(res: dict, figures: list[str], paper_uff: float = 2.07) -> str:
+    """The report text (markdown) for an evaluate() result."""
+    tab = paper_tables()
+    col = _paper_col(tab, paper_uff)
+    hum = human_reference()
+    s = res["sway"]
+    L = [f"# Stance evaluation: `{res['source']}`", ""]
+    st = res["status"]
+    L.append(f"- Recording: {res['time_span_s'][0]:.3f}–{res['time_span_s'][1]:.3f} s sim time, {res['n_samples']} CoM samples.")
+    L.append("- Episode: " + (f"**failed** at {st['fail_time_s']:.3f} s ({st['fail_reason']})." if st["failed"] else "no failure reported."))
+    win = s["window"]
+    L.append(f"- Analysis window {win['used'][0]:.2f}–{win['used'][1]:.2f} s (requested {win['requested'][0]:g}–{win['requested'][1]:g} s"
+             + ("" if win["complete"] else "; **recording shorter than the requested window, results not comparable to the paper's 30–60 s**") + ").")
+    L.append(f"- Paper column used for comparison: ‖u_ff‖ = {tab['u_ff_norms'][col]:.2f} (Jiang 2016 Tables 3–5 hold 8 columns; all are in metrics.json's source data/paper_tables.yaml).")
+    L += ["", "## Sway (Table 4 analogue)", "", "| measure | this run | paper (‖u_ff‖=%.2f) | paper range over all ‖u_ff‖ | human |" % tab["u_ff_norms"][col], "|---|---|---|---|---|"]
+    for key, pk, hid in (("cop_ap_range_m", "cop_ap", "warnica2014_cop_ap_range"), ("com_ap_range_m", "com_ap", "warnica2014_com_ap_range")):
+        pv = tab["table4_range_mm"][pk]
+        h = hum[hid]["value"]
+        L.append(f"| {'CoP AP' if pk == 'cop_ap' else 'CoM AP'} range (mm) | {_fmt(1e3 * s[key], 2)} | {pv[col]:.2f} | {min(pv):.2f}–{max(pv):.2f} | {h['mean']} ± {h['sd']} (Warnica 2014, n=16) |")
+    ch = s["com_height"]
+    L.append(f"| CoM height mean (m) | {_fmt(ch['mean'], 4)} | — | — | — |")
+    L.append(f"| CoM height range (mm) | {_fmt(1e3 * ch['range'], 3)} | — | — | — |")
+    L += ["", "![sway](sway.png)", ""]
+    L += ["## Beyond the paper: CoP measures", "",
+          "The model is sagittal: ML ≡ 0, so the 95 % ellipse area is 0 and the AP range above is the extent to read. "
+          "The human values are planar (AP+ML) means from 60-s trials, so the AP-only simulated values are lower bounds of a like-for-like comparison.", "",
+          "| measure | this run | human (young, eyes open, firm) |", "|---|---|---|"]
+    sp = s["cop_ap_spectrum"]
+    bv, pv_ = hum["bds2016_cop_mean_speed_young_eo_firm"]["value"], hum["pds_cop_mean_speed_young_eo_rigid"]["value"]
+    L.append(f"| CoP mean velocity (cm/s), AP | {_fmt(100 * s['cop_ap_mean_velocity_m_s'], 3)} | planar: {bv['mean']} ± {bv['sd']} (BDS), {pv_['mean']} ± {pv_['sd']} (PDS) |")
+    L.append(f"| CoP RMS distance AP (mm) | {_fmt(1e3 * s['cop_ap_rms_m'], 3)} | not found in stored sources (Prieto 1996) |")
+    ba, pa = hum["bds2016_cop_area_young_eo_firm"]["value"], hum["pds_cop_area_young_eo_rigid"]["value"]
+    L.append(f"| CoP 95 % ellipse area (cm²) | {_fmt(1e4 * s['cop_ellipse95_area_m2'], 4)} (ML ≡ 0) | {ba['mean']} ± {ba['sd']} (BDS), {pa['mean']} ± {pa['sd']} (PDS) |")
+    bf, pf = hum["bds2016_cop_mean_frequency_young_eo_firm"]["value"], hum["pds_cop_mean_frequency_young_eo_rigid"]["value"]
+    L.append(f"| CoP AP mean frequency (Hz, 0–5 Hz) | {_fmt(sp['mean_hz'], 3)} | power-weighted AP/ML: {bf['mean']} ± {bf['sd']} (BDS), {pf['mean']} ± {pf['sd']} (PDS) |")
+    L.append(f"| CoP AP peak frequency (Hz) | {_fmt(sp['peak_hz'], 3)} | — |")
+    L += ["", "![CoP spectrum](cop_spectrum.png)", ""]
+    pp = s["phase_portrait"]
+    L += ["## Phase portrait (Fig 8 analogue)", "",
+          f"Class: **{pp['kind']}** (peak-to-peak CoM AP per quarter of the window: "
+          + ", ".join(f"{1e3 * a:.3g} mm" for a in pp["amplitudes"])
+          + f"; last/first = {_fmt(pp['ratio'], 2)}). Paper: {tab['fig8_attractor']}.", "", "![phase portrait](phase_portrait.png)", ""]
+    L += ["## Joint angle correlations (Table 5 analogue)", ""]
+    jc = res.get("joint_correlations")
+    if jc:
+        hk = {"hip-knee": "gunther2009_hip_knee_correlation", "hip-ankle": "gunther2009_hip_ankle_correlation"}
+        L += ["| pair | this run | paper (‖u_ff‖=%.2f) | human (Günther 2009, as quoted by Jiang) |" % tab["u_ff_norms"][col], "|---|---|---|---|"]
+        for key, val in jc.items():
+            pair = key.rsplit("_", 1)[0] if key.endswith(("_r", "_l")) else key
+            pcol = tab["table5_correlation"][pair][col]
+            if pair in hk:
+                h = hum[hk[pair]]["value"]
+                hs = f"{h['mean']} ± {h['sd']}"
+            else:
+                h = hum["gunther2009_knee_ankle_correlation"]["value"]
+                hs = f"in-phase {h['in_phase']['mean']}, anti-phase {h['anti_phase']['mean']} ± {h['anti_phase']['sd']}"
+            L.append(f"| {key} | {_fmt(val, 3)} | {pcol:.3f} | {hs} |")
+    else:
+        L.append("No joint angles (/joint_states) in the recording: not computed.")
+    L += ["", "## Muscle activations against EMG ranges (Table 3 / Fig 5 analogue)", ""]
+    if res.get("emg"):
+        avail = res.get("emg_reference_available", [])
+        L.append("Panzer 1995's ranges (the paper's reference) are not available in any stored source, so the paper's Table 3 "
+                 "comparison cannot be repeated. Comparable with the shipped ranges: "
+                 + (", ".join(avail) if avail else "none") + "; the others are listed with their activation only. "
+                 "Pass `--emg-ranges FILE` with measured ranges to complete the table.")
+        L += ["", "| muscle (model) | mean activation | range | deviation | status | paper deviation (‖u_ff‖=%.2f) |" % tab["u_ff_norms"][col], "|---|---|---|---|---|---|"]
+        for side, rows in res["emg"].items():
+            for m in emg.MEASURED_MUSCLES:
+                r = rows[m]
+                rng = f"[{_fmt(r['low'])}, {_fmt(r['high'])}]"
+                L.append(f"| {m} ({r['model_muscle']}) | {r['activation']:.3f} | {rng} | {_fmt(r['deviation'])} | {r['status']} | {tab['table3_deviation'][m][col]:.3f} |")
+        L += ["", "RA1/RA2: the model has no rectus abdominis; its lumbar flexors intobl/extobl stand for them (see docs/eval.md).",
+              "", "![activations](activations.png)", ""]
+    else:
+        L.append("No /stance/activation in the recording: not computed.")
+    L += ["## Sources", ""]
+    for hid in ("warnica2014_cop_ap_range", "gunther2009_hip_ankle_correlation", "bds2016_cop_mean_speed_young_eo_firm",
+                "pds_cop_mean_speed_young_eo_rigid", "okada_fujiwara_soleus_natural_stance"):
+        e = hum[hid]
+        L.append(f"- `{hid}`: {e['source']['citation']} — found in {e['found_in']}.")
+    L.append("- Paper values: Jiang et al. 2016, PLoS ONE 11(9):e0163212, Tables 3–5 and Fig 8 text.")
+    return "\n".join(L) + "\n"
+
+
+def write_report(rec: StanceRecording, out: str | pathlib.Path, window=metrics.DEFAULT_WINDOW,
+                 emg_ranges=None, side: str = "r", paper_uff: float = 2.07) -> dict[str, pathlib.Path]:
+    """Evaluate ``rec`` and write report.md, metrics.json and the figures into ``out``."""
+    out = pathlib.Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    res = evaluate(rec, window=window, emg_ranges=emg_ranges, side=side)
+    figs = _figures(rec, res, out)
+    (out / "metrics.json").write_text(dumps(res) + "\n")
+    (out / "report.md").write_text(render_markdown(res, figs, paper_uff))
+    return {name: out / name for name in ["report.md", "metrics.json", *figs]}
+

@@ -1,0 +1,152 @@
+"""``stance-optimize posture|uff|gains|all``: the variable-design pipeline from the command line.
+
+--workers N starts N local episode-worker processes and spreads episodes over every worker on
+the ROS domain (0 = direct mode in this process). --resume continues from the run folder's
+checkpoints. Defaults are the paper's values.
+"""
+from __future__ import annotations
+
+import argparse
+import contextlib
+import datetime as _dt
+import json
+import math
+import pathlib
+import sys
+from typing import Any
+
+import numpy as np
+
+from .cma_loop import CmaSettings
+
+
+def _parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="stance-optimize", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("stage", choices=("posture", "uff", "gains", "all"))
+    ap.add_argument("--out", default=None, help="run folder (default runs/<date>-<stage>)")
+    ap.add_argument("--resume", action="store_true", help="continue from the run folder's checkpoints")
+    ap.add_argument("--seed", type=int, default=1, help="CMA-ES seed (positive)")
+    ap.add_argument("--workers", type=int, default=0, help="local worker processes (0 = direct mode)")
+    ap.add_argument("--worker-timeout", type=float, default=600.0, help="s before a silent request is re-sent")
+    ap.add_argument("--nthread", type=int, default=None, help="threads of the batched plant")
+    ap.add_argument("--model", default=None, help="model card (default models/stance70.yaml)")
+    ap.add_argument("--muscle-set", default="gait2392", choices=("gait2392", "toy"))
+    ap.add_argument("--quiet", action="store_true")
+    g = ap.add_argument_group("uff")
+    g.add_argument("--grid", type=float, nargs=3, default=(0.0, 2.0, 0.1), metavar=("LO", "HI", "STEP"))
+    g.add_argument("--uff-duration", type=float, default=60.0)
+    g.add_argument("--window", type=float, nargs=2, default=(3.0, 5.0))
+    g.add_argument("--chunk", type=int, default=21)
+    g.add_argument("--norm", choices=("sum_squares", "euclidean"), default="sum_squares")
+    g.add_argument("--targets", type=float, nargs="+", default=None)
+    g = ap.add_argument_group("gains")
+    g.add_argument("--param", choices=("log", "absolute"), default="log")
+    g.add_argument("--sigma", type=float, default=None, help="default 0.05 (log) / 0.005 (absolute)")
+    g.add_argument("--popsize", type=int, default=20)
+    g.add_argument("--max-iter", type=int, default=750)
+    g.add_argument("--duration", type=float, default=5.0)
+    g.add_argument("--validate", type=float, default=60.0, help="s of the final validation episode (0 = skip)")
+    g.add_argument("--posture-file", default=None, help="objective posture JSON (default: run folder's)")
+    g.add_argument("--preset-dir", default="models/presets")
+    return ap
+
+
+@contextlib.contextmanager
+def _backend(args: argparse.Namespace):
+    from .evaluators import DirectBackend, PoolBackend
+    if args.workers <= 0:
+        yield DirectBackend(model_path=args.model, nthread=args.nthread)
+        return
+    from .pool import LocalWorkers, WorkerPool
+    with LocalWorkers(args.workers, kernels="episode", nthread=args.nthread or 1, model_path=args.model), \
+            WorkerPool(timeout=args.worker_timeout) as pool:
+        pool.wait_for_workers(args.workers, timeout=120)
+        yield PoolBackend(pool)
+
+
+def stage_posture(args: argparse.Namespace, run: pathlib.Path, model: Any) -> np.ndarray:
+    from .posture import PAPER_TABLE1_DEG, optimise_posture, opensim_to_paper_deg
+    q, st, res = optimise_posture(model, CmaSettings(popsize=10, sigma0=math.radians(2.0), max_iter=300,
+                                                     seed=args.seed), run / "posture.pkl", args.resume,
+                                  not args.quiet)
+    deg = opensim_to_paper_deg(q)
+    doc = {"q_rad_opensim": q.tolist(), "q_deg_paper": deg.tolist(), "table1_deg_paper": list(PAPER_TABLE1_DEG),
+           "com_x": st.com_x, "cop_x": st.cop_x, "bos_x": st.bos_x, "j_static": st.j_static,
+           "j_omega": st.j_omega, "joint_torque": st.joint_torque.tolist(), "generations": res.generations}
+    (run / "posture.json").write_text(json.dumps(doc, indent=1))
+    print("q (deg, paper convention) vs Table 1:")
+    for i in range(7):
+        print(f"  q{i + 1}: {deg[i]:7.2f}   paper {PAPER_TABLE1_DEG[i]:6.1f}")
+    return q
+
+
+def _posture(args: argparse.Namespace, run: pathlib.Path) -> np.ndarray:
+    path = pathlib.Path(args.posture_file) if args.posture_file else run / "posture.json"
+    if not path.exists():
+        raise SystemExit(f"stance-optimize: no objective posture at {path}; run the 'posture' stage first")
+    return np.asarray(json.loads(path.read_text())["q_rad_opensim"], float)
+
+
+def stage_uff(args: argparse.Namespace, run: pathlib.Path, model: Any, backend: Any) -> None:
+    from . import uff_search as U
+    from .evaluators import EpisodeEvaluator
+    q = _posture(args, run)
+    vals = U.grid_values(*args.grid)
+    ev = EpisodeEvaluator(backend, U.uff_config(args.uff_duration, tuple(args.window)), args.muscle_set)
+    cands = U.run_uff_search(U.pd_grid(vals, vals), q, model.groups, ev, args.uff_duration, run, args.chunk,
+                             args.resume, not args.quiet)
+    print(f"{sum(c.stood for c in cands)} of {len(cands)} (P, D) points stood {args.uff_duration} s")
+
+
+def stage_gains(args: argparse.Namespace, run: pathlib.Path, model: Any, backend: Any) -> None:
+    from stance_controller.episode import EpisodeConfig
+    from stance_controller.gains import gains_to_array, pd_pattern
+    from . import gain_design as G
+    from . import uff_search as U
+    from .evaluators import EpisodeEvaluator
+    cands = U.load_candidates(run)
+    sel = U.select_candidates(cands, args.targets or U.PAPER_TARGETS, args.norm)
+    if not sel:
+        print("no standing u_ff candidate: nothing to design (see uff_candidates.json)")
+        return
+    sigma = args.sigma if args.sigma is not None else (0.05 if args.param == "log" else 0.005)
+    ev = EpisodeEvaluator(backend, EpisodeConfig(duration=args.duration), args.muscle_set)
+    for target, c in sel:
+        label = f"{target:.2f}".replace(".", "p")
+        prob = G.GainProblem(c.u_ff, c.posture, model.groups, gains_to_array(pd_pattern(c.P, c.D))[0], label)
+        res, gains = G.design_gains(prob, ev, CmaSettings(args.popsize, sigma, args.max_iter, args.seed),
+                                    args.param, run, args.resume, not args.quiet)
+        extra: dict[str, Any] = {"u_ff_target": target, "P": c.P, "D": c.D, "parametrisation": args.param,
+                                 "sigma0": sigma}
+        if args.validate > 0:
+            val = EpisodeEvaluator(backend, EpisodeConfig(duration=args.validate), args.muscle_set)(
+                G.make_spec(prob, gains[None, :]))
+            extra.update(validation_duration=args.validate, validation_t_fail=float(val.t_fail[0]),
+                         validation_fail_reason=val.fail_reason[0])
+        name = f"opt_uff{label}_seed{args.seed}"
+        G.write_preset(pathlib.Path(args.preset_dir) / f"{name}.yaml", name, model, prob, gains, res,
+                       0.04, 0.04, args.seed, extra)
+        print(f"u_ff {target}: J {res.best_j:.6g}, T_fail {G.best_t_fail(res):.3f} s, "
+              f"{res.generations} generations -> {name}.yaml")
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    run = pathlib.Path(args.out or f"runs/{_dt.date.today().isoformat()}-{args.stage}")
+    run.mkdir(parents=True, exist_ok=True)
+    from stance_sim.model import load_model
+    model = load_model(args.model, muscle_set=args.muscle_set)
+    if args.stage in ("posture", "all"):
+        stage_posture(args, run, model)
+    if args.stage in ("uff", "gains", "all"):
+        with _backend(args) as backend:
+            if args.stage in ("uff", "all"):
+                stage_uff(args, run, model, backend)
+            if args.stage in ("gains", "all"):
+                stage_gains(args, run, model, backend)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,173 @@
+"""Row kernels: the work a worker (or direct mode) does on a batch of parameter rows.
+
+A kernel maps ``(header (H,), rows (N, P)) -> results (N, R)``; each result row depends only on
+its own parameter row and the header, so any split of the rows over workers gives the same
+numbers. ``episode`` runs :func:`stance_controller.episode.run_episodes`; ``analytic`` is a cheap
+deterministic function for tests and for exercising the transport.
+
+Episode row layout (P = 294, all SI, joint order ``stance_sim.model.JOINT_NAMES``, muscle order
+``StanceModel.muscle_names``)::
+
+    [0:7]     initial_posture (rad)      [7:14]    objective_posture (rad)
+    [14:84]   initial_activation         [84:154]  u_ff
+    [154:224] kp                          [224:294] kd
+
+Episode header layout (H = 10): duration s, dt s, control_period s, tau_fb s, tau_trans s,
+tendon (0 = compliant, 1 = rigid), window t1 s (nan = none), window t2 s, stop_on_failure (0/1),
+model muscle set (0 = gait2392, 1 = toy).
+
+Episode result layout (R = 81): t_fail s, failed (0/1), j_fail, j_stability rad·s,
+mean_activation (70; nan without a window), final_posture (7, rad). The failure reasons
+(strings, '' while standing) travel beside the array (see :mod:`stance_optimizer.ros_wire`).
+
+A kernel returns either the result array or ``(array, per-row strings)``.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from typing import Any, Callable
+
+import numpy as np
+
+N_MUSCLES = 70
+N_JOINTS = 7
+EPISODE_P = 2 * N_JOINTS + 4 * N_MUSCLES
+EPISODE_H = 10
+EPISODE_R = 4 + N_MUSCLES + N_JOINTS
+TENDONS = ("compliant", "rigid")
+MUSCLE_SETS = ("gait2392", "toy")
+
+
+def pack_episode_rows(spec: Any) -> np.ndarray:
+    """Pack an ``EpisodeSpec`` (B rows) into a (B, 294) float array."""
+    parts = [np.atleast_2d(np.asarray(getattr(spec, name), dtype=float)) for name in
+             ("initial_posture", "objective_posture", "initial_activation", "u_ff", "kp", "kd")]
+    widths = (N_JOINTS, N_JOINTS, N_MUSCLES, N_MUSCLES, N_MUSCLES, N_MUSCLES)
+    b = parts[0].shape[0]
+    for name, p, w in zip(("initial_posture", "objective_posture", "initial_activation", "u_ff", "kp", "kd"),
+                          parts, widths):
+        if p.shape != (b, w):
+            raise ValueError(f"EpisodeSpec.{name} has shape {p.shape}, expected ({b}, {w})")
+    return np.concatenate(parts, axis=1)
+
+
+def unpack_episode_rows(rows: np.ndarray) -> dict[str, np.ndarray]:
+    """Inverse of :func:`pack_episode_rows`: the EpisodeSpec fields as (B, ·) arrays."""
+    rows = np.atleast_2d(np.asarray(rows, dtype=float))
+    if rows.shape[1] != EPISODE_P:
+        raise ValueError(f"episode rows have {rows.shape[1]} columns, expected {EPISODE_P}")
+    j, m = N_JOINTS, N_MUSCLES
+    o = [0, j, 2 * j, 2 * j + m, 2 * j + 2 * m, 2 * j + 3 * m, 2 * j + 4 * m]
+    names = ("initial_posture", "objective_posture", "initial_activation", "u_ff", "kp", "kd")
+    return {n: rows[:, o[i]:o[i + 1]].copy() for i, n in enumerate(names)}
+
+
+def pack_episode_header(config: Any, muscle_set: str = "gait2392") -> np.ndarray:
+    """Pack an ``EpisodeConfig`` (plus the model's muscle set) into the (10,) header."""
+    if config.tendon not in TENDONS:
+        raise ValueError(f"EpisodeConfig.tendon must be one of {TENDONS}, got {config.tendon!r}")
+    if muscle_set not in MUSCLE_SETS:
+        raise ValueError(f"muscle_set must be one of {MUSCLE_SETS}, got {muscle_set!r}")
+    if getattr(config, "record_every", 0):
+        raise ValueError("EpisodeConfig.record_every must be 0 for remote episodes (trajectories are not transported)")
+    w = config.activation_window
+    t1, t2 = (math.nan, math.nan) if w is None else (float(w[0]), float(w[1]))
+    return np.array([config.duration, config.dt, config.control_period, config.tau_fb, config.tau_trans,
+                     TENDONS.index(config.tendon), t1, t2, float(bool(config.stop_on_failure)),
+                     MUSCLE_SETS.index(muscle_set)], dtype=float)
+
+
+def unpack_episode_header(header: np.ndarray) -> tuple[dict[str, Any], str]:
+    """Inverse of :func:`pack_episode_header`: EpisodeConfig keyword arguments and the muscle set."""
+    h = np.asarray(header, dtype=float)
+    if h.shape != (EPISODE_H,):
+        raise ValueError(f"episode header has shape {h.shape}, expected ({EPISODE_H},)")
+    window = None if math.isnan(h[6]) else (float(h[6]), float(h[7]))
+    kw = dict(duration=float(h[0]), dt=float(h[1]), control_period=float(h[2]), tau_fb=float(h[3]),
+              tau_trans=float(h[4]), tendon=TENDONS[int(h[5])], activation_window=window,
+              record_every=0, stop_on_failure=bool(h[8]))
+    return kw, MUSCLE_SETS[int(h[9])]
+
+
+def pack_episode_results(result: Any) -> np.ndarray:
+    """Pack an ``EpisodeResult`` into (B, 81) rows (reasons: ``list(result.fail_reason)``)."""
+    t = np.asarray(result.t_fail, dtype=float)
+    b = t.shape[0]
+    codes = np.array([1.0 if r else 0.0 for r in result.fail_reason], dtype=float)
+    ma = (np.full((b, N_MUSCLES), np.nan) if result.mean_activation is None
+          else np.asarray(result.mean_activation, dtype=float))
+    return np.concatenate([t[:, None], codes[:, None], np.asarray(result.j_fail, dtype=float)[:, None],
+                           np.asarray(result.j_stability, dtype=float)[:, None], ma,
+                           np.asarray(result.final_posture, dtype=float)], axis=1)
+
+
+@dataclasses.dataclass
+class EpisodeRows:
+    """Unpacked episode results (the transportable part of ``EpisodeResult``)."""
+
+    t_fail: np.ndarray
+    fail_reason: list[str]
+    j_fail: np.ndarray
+    j_stability: np.ndarray
+    mean_activation: np.ndarray
+    final_posture: np.ndarray
+
+
+def unpack_episode_results(res: np.ndarray, reasons: list[str] | None = None) -> EpisodeRows:
+    """Inverse of :func:`pack_episode_results` (``reasons``: the per-row strings)."""
+    res = np.atleast_2d(np.asarray(res, dtype=float))
+    if res.shape[1] != EPISODE_R:
+        raise ValueError(f"episode results have {res.shape[1]} columns, expected {EPISODE_R}")
+    if reasons is None:
+        reasons = ["failed" if c else "" for c in res[:, 1]]
+    if len(reasons) != res.shape[0]:
+        raise ValueError(f"{len(reasons)} failure reasons for {res.shape[0]} result rows")
+    return EpisodeRows(res[:, 0].copy(), list(reasons), res[:, 2].copy(), res[:, 3].copy(),
+                       res[:, 4:4 + N_MUSCLES].copy(), res[:, 4 + N_MUSCLES:].copy())
+
+
+class EpisodeKernel:
+    """Runs episode rows with ``run_episodes`` on a model loaded once (per muscle set)."""
+
+    name = "episode"
+
+    def __init__(self, model_path: str | None = None, nthread: int | None = None) -> None:
+        self.model_path = model_path
+        self.nthread = nthread
+        self._models: dict[str, Any] = {}
+
+    def model(self, muscle_set: str) -> Any:
+        if muscle_set not in self._models:
+            from stance_sim.model import load_model
+            self._models[muscle_set] = load_model(self.model_path, muscle_set=muscle_set)
+        return self._models[muscle_set]
+
+    def __call__(self, header: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, list[str]]:
+        from stance_controller.episode import EpisodeConfig, EpisodeSpec, run_episodes
+        kw, muscle_set = unpack_episode_header(header)
+        spec = EpisodeSpec(**unpack_episode_rows(rows))
+        result = run_episodes(self.model(muscle_set), spec, EpisodeConfig(**kw), nthread=self.nthread)
+        return pack_episode_results(result), [str(r) for r in result.fail_reason]
+
+
+def analytic_kernel(header: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """Deterministic test kernel: header = (delay_s per request,), result row = (Σx², Σ|x|, x0).
+
+    The shifted-sphere cost Σ(x − 0.5)² comes first so CMA-ES has a known optimum at 0.5.
+    """
+    rows = np.atleast_2d(np.asarray(rows, dtype=float))
+    delay = float(header[0]) if len(header) else 0.0
+    if delay > 0:
+        time.sleep(delay)
+    return np.stack([np.sum((rows - 0.5) ** 2, axis=1), np.sum(np.abs(rows), axis=1), rows[:, 0]], axis=1)
+
+
+def make_kernel(name: str, **kwargs: Any) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+    """Kernel by name: 'episode' (kwargs: model_path, nthread) or 'analytic'."""
+    if name == "episode":
+        return EpisodeKernel(**kwargs)
+    if name == "analytic":
+        return analytic_kernel
+    raise ValueError(f"unknown kernel {name!r}; expected 'episode' or 'analytic'")

@@ -1,0 +1,115 @@
+"""Episode worker node (``stance-worker``): runs kernel rows requested over ROS topics.
+
+Node name ``stance_worker_<suffix>`` (the optimizer discovers workers by this prefix); it
+subscribes ``~/request`` and publishes ``~/response`` (std_msgs/Float64MultiArray, packing in
+:mod:`stance_optimizer.ros_wire`). Start any number, in any processes/machines on one ROS domain.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import socket
+import sys
+import traceback
+from typing import Any, Callable
+
+import numpy as np
+
+WORKER_PREFIX = "stance_worker_"
+
+
+def worker_qos() -> Any:
+    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+    return QoSProfile(depth=64, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
+
+
+def default_suffix() -> str:
+    host = "".join(c if c.isalnum() else "_" for c in socket.gethostname())[:20]
+    return f"{host}_{os.getpid()}"
+
+
+class EpisodeWorker:
+    """Wraps a node: request callback → kernel → response. ``exit_after`` is fault injection:
+    after answering that many requests the worker leaves the graph (without answering) on the next one."""
+
+    def __init__(self, node: Any, kernels: dict[str, Callable[[np.ndarray, np.ndarray], np.ndarray]],
+                 exit_after: int | None = None) -> None:
+        from std_msgs.msg import Float64MultiArray
+        self.node = node
+        self.kernels = kernels
+        self.exit_after = exit_after
+        self.answered = 0
+        self.leave_requested = False
+        self.pub = node.create_publisher(Float64MultiArray, "~/response", worker_qos())
+        self.sub = node.create_subscription(Float64MultiArray, "~/request", self._on_request, worker_qos())
+
+    def _on_request(self, msg: Any) -> None:
+        from . import ros_wire
+        if self.leave_requested:
+            return
+        if self.exit_after is not None and self.answered >= self.exit_after:
+            self.node.get_logger().warning("fault injection: leaving the graph without answering")
+            self.leave_requested = True
+            return
+        try:
+            rid, kernel, header, rows = ros_wire.unpack_request(msg)
+        except Exception as exc:  # malformed message: nothing to key a response on
+            self.node.get_logger().error(f"dropping malformed request: {exc}")
+            return
+        try:
+            if kernel not in self.kernels:
+                raise ValueError(f"kernel {kernel!r} not offered by this worker (has {sorted(self.kernels)})")
+            out = self.kernels[kernel](header, rows)
+            arr, strings = out if isinstance(out, tuple) else (out, None)
+            self.pub.publish(ros_wire.pack_response(rid, arr, strings=strings))
+        except Exception as exc:
+            self.node.get_logger().error(f"request {rid} failed: {exc}\n{traceback.format_exc()}")
+            self.pub.publish(ros_wire.pack_response(rid, None, error=f"{type(exc).__name__}: {exc}"))
+        self.answered += 1
+
+
+def build_kernels(names: list[str], model_path: str | None, nthread: int | None) -> dict[str, Any]:
+    from .kernels import make_kernel
+    out: dict[str, Any] = {}
+    for n in names:
+        out[n] = make_kernel(n, model_path=model_path, nthread=nthread) if n == "episode" else make_kernel(n)
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="stance-worker", description=__doc__)
+    ap.add_argument("--suffix", default=None, help="node name suffix (default <host>_<pid>)")
+    ap.add_argument("--kernels", default="episode,analytic", help="comma-separated kernels offered")
+    ap.add_argument("--model", default=None, help="model card path (default: stance_sim.model's default)")
+    ap.add_argument("--nthread", type=int, default=None, help="threads for the batched plant")
+    ap.add_argument("--exit-after", type=int, default=None,
+                    help="fault injection for tests: leave the graph instead of answering request N+1")
+    args, ros_args = ap.parse_known_args(argv if argv is not None else sys.argv[1:])
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    rclpy.init(args=["--ros-args", *ros_args] if ros_args and ros_args[0] != "--ros-args" else (ros_args or None))
+    node = rclpy.create_node(WORKER_PREFIX + (args.suffix or default_suffix()))
+    worker = EpisodeWorker(node, build_kernels([k for k in args.kernels.split(",") if k],
+                                               args.model, args.nthread), exit_after=args.exit_after)
+    ex = SingleThreadedExecutor()
+    ex.add_node(node)
+    node.get_logger().info(f"ready: kernels {sorted(worker.kernels)}")
+    print(f"READY {node.get_name()}", flush=True)
+    try:
+        while rclpy.ok() and not worker.leave_requested:
+            ex.spin_once(timeout_sec=0.1)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        ex.remove_node(node)
+        node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+    if worker.leave_requested:
+        # stay alive briefly off the graph, then vanish: the optimizer must notice via the graph
+        os._exit(3)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,502 @@
+"""`stance-plant`: ROS 2 node wrapping ONE simulation of the plant core (`stance_sim.plant.Plant`).
+
+The node contains no physics; it turns excitation messages into `Plant.step` calls and sensing
+into messages (topic contract: docs/ros.md, docs/architecture.md).
+
+Timing and determinism
+  * The plant is the clock source: it publishes /clock every control tick and drives its own ROS
+    clock directly (it never waits for /clock). Tick k is stamped exactly k·control_period.
+  * Tick k (t_k → t_{k+1}) runs only once the excitation stamped t_k has arrived, so results never
+    depend on scheduling. Excitations are buffered by stamp: a controller with a loop delay
+    (τ_fb + τ_trans) streams them up to that far ahead and the plant never waits for a round trip.
+  * After a reset the plant ignores excitations until one stamped 0 arrives (messages of the
+    previous episode still in flight are stamped later and come first on the same topic).
+  * If the excitation for the current tick does not arrive within ``excitation_timeout`` wall
+    seconds, the episode ends with status ERROR 'controller_timeout'. A diverging simulation ends
+    it with 'diverged'. Stepping is driven from message callbacks and a steady-clock (wall) timer.
+"""
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+from typing import Any
+
+import numpy as np
+
+from stance_sim import ros_common as rc
+
+from rclpy.clock import ClockType  # noqa: E402
+from rclpy.clock import Clock  # noqa: E402
+from rclpy.node import Node  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult  # noqa: E402
+from rclpy.time import Time  # noqa: E402
+
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue  # noqa: E402
+from geometry_msgs.msg import PointStamped, Vector3Stamped, WrenchStamped  # noqa: E402
+from rosgraph_msgs.msg import Clock as ClockMsg  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
+from std_srvs.srv import Trigger  # noqa: E402
+
+N_JOINTS = 7
+
+#: Parameters that take effect at the next reset (they rebuild or re-place the plant).
+RESET_PARAMS = ("model", "muscle_set", "tendon", "timestep", "control_period",
+                "initial_posture", "initial_activation", "preset")
+
+#: Episode states reported in the status message (value 'state').
+IDLE, WAITING, RUNNING, STOPPED, ENDED = "idle", "waiting", "running", "stopped", "ended"
+
+
+def _desc(text: str, read_only: bool = False) -> ParameterDescriptor:
+    return ParameterDescriptor(description=text, read_only=read_only)
+
+
+class PlantNode(Node):
+    """One simulated body on the ROS graph (see the module docstring for the timing contract)."""
+
+    def __init__(self, node_name: str = "stance_plant", *, context=None, parameter_overrides=None,
+                 cli_args=None) -> None:
+        super().__init__(node_name, context=context, parameter_overrides=parameter_overrides,
+                         cli_args=cli_args)
+        self._declare_parameters()
+        self._settings = self._read_settings({})
+        self._plant = None
+        self._plant_key = None
+        self._model = None
+        self.episode = 0
+        self.state = IDLE
+        self.end_reason = ""
+        self.rejected = 0
+        self._k = 0
+        self._exc: dict[int, np.ndarray] = {}
+        self._await_zero = True
+        self._wait_since: float | None = None
+        self._wall0 = 0.0
+        self._sensing = None
+        self._j_stab = 0.0
+        self._q0 = None
+        self._t_fail = math.nan
+        self._last_warn = 0.0
+        self._ended_at: float | None = None
+
+        # own ROS clock driven by the simulation (no /clock subscription needed here)
+        self._sim_clock = self.get_clock()
+        self._sim_clock._set_ros_time_is_active(True)
+
+        self._pub_clock = self.create_publisher(ClockMsg, rc.TOPIC_CLOCK, rc.QOS_CLOCK)
+        self._pub_muscle = self.create_publisher(JointState, rc.TOPIC_MUSCLE_STATES, rc.QOS_STREAM)
+        self._pub_fiber = self.create_publisher(JointState, rc.TOPIC_FIBER_STATES, rc.QOS_DISPLAY)
+        self._pub_act = self.create_publisher(JointState, rc.TOPIC_ACTIVATION, rc.QOS_DISPLAY)
+        self._pub_joint = self.create_publisher(JointState, rc.TOPIC_JOINT_STATES, rc.QOS_DISPLAY)
+        self._pub_com = self.create_publisher(PointStamped, rc.TOPIC_COM, rc.QOS_DISPLAY)
+        self._pub_comv = self.create_publisher(Vector3Stamped, rc.TOPIC_COM_VELOCITY, rc.QOS_DISPLAY)
+        self._pub_cop = self.create_publisher(PointStamped, rc.TOPIC_COP, rc.QOS_DISPLAY)
+        self._pub_grf = (self.create_publisher(WrenchStamped, rc.TOPIC_GRF_RIGHT, rc.QOS_DISPLAY),
+                         self.create_publisher(WrenchStamped, rc.TOPIC_GRF_LEFT, rc.QOS_DISPLAY))
+        self._pub_status = self.create_publisher(DiagnosticStatus, rc.TOPIC_STATUS, rc.QOS_STATUS)
+        self.create_subscription(JointState, rc.TOPIC_EXCITATION, self._on_excitation, rc.QOS_STREAM)
+        self.create_service(Trigger, rc.SRV_RESET, self._srv_reset)
+        self.create_service(Trigger, rc.SRV_START, self._srv_start)
+        self.create_service(Trigger, rc.SRV_STOP, self._srv_stop)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+
+        self._build_plant()  # model errors surface at start-up, naming the parameter
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._timer = self.create_timer(0.001, self._on_timer, clock=self._steady)
+        self._reset_episode()
+        if self._settings["autostart"]:
+            self.state = WAITING
+        self._publish_status()
+
+    # ------------------------------------------------------------------ parameters
+    def _declare_parameters(self) -> None:
+        d = self.declare_parameter
+        d("model", "", _desc("model card path, or '' for models/stance70.yaml (applies at reset)"))
+        d("muscle_set", "gait2392", _desc("muscle parameter set: 'gait2392' or 'toy' (at reset)"))
+        d("tendon", "compliant", _desc("'compliant' or 'rigid' tendons (at reset)"))
+        d("timestep", 0.0005, _desc("physics time step, s (at reset)"))
+        d("control_period", 0.001, _desc("control tick, s; a multiple of timestep (at reset)"))
+        d("preset", "", _desc("preset YAML: initial posture and activation from it (at reset)"))
+        d("initial_posture", [0.0] * N_JOINTS,
+          _desc("7 joint angles, rad, JOINT_NAMES order (ignored when preset is set; at reset)"))
+        d("initial_activation", [0.01], _desc("1 or 70 initial activations (at reset)"))
+        d("duration", 5.0, _desc("episode length, s of sim time (0 = until failure or stop)"))
+        d("real_time_factor", 0.0, _desc("0 = as fast as possible, 1 = wall clock, 0.5 = half speed"))
+        d("excitation_timeout", 5.0, _desc("wall s to wait for the current tick's excitation"))
+        d("autostart", True, _desc("start episodes (at launch and after reset) without /start"))
+        d("stop_on_failure", True, _desc("end the episode at the first failure event"))
+        d("display_decimation", 1, _desc("publish fibre states, activation, joint states, CoM, "
+                                         "CoP and GRF every N ticks (1 = every tick)"))
+        d("status_period", 0.1, _desc("sim s between periodic status messages"))
+        d("exit_on_end", False, _desc("exit the process when the episode ends (stance-graph sets it); "
+                                      "prints one 'STANCE_RESULT {json}' line first"))
+
+    def _read_settings(self, changes: dict[str, Any]) -> dict[str, Any]:
+        """Current parameter values with ``changes`` applied, validated (ValueError names the field)."""
+        names = ("model", "muscle_set", "tendon", "timestep", "control_period", "preset",
+                 "initial_posture", "initial_activation", "duration", "real_time_factor",
+                 "excitation_timeout", "autostart", "stop_on_failure", "display_decimation",
+                 "status_period", "exit_on_end")
+        v = {n: changes[n] if n in changes else self.get_parameter(n).value for n in names}
+        from stance_sim.timing import ticks
+
+        for n in ("timestep", "control_period"):
+            if not (isinstance(v[n], (int, float)) and math.isfinite(v[n]) and v[n] > 0):
+                raise ValueError(f"{n}: must be a positive number of seconds, got {v[n]!r}")
+        try:
+            ticks(v["control_period"], v["timestep"])
+            rc.period_ns(v["control_period"])
+        except ValueError as exc:
+            raise ValueError(f"control_period: {exc}") from None
+        if v["tendon"] not in ("compliant", "rigid"):
+            raise ValueError(f"tendon: must be 'compliant' or 'rigid', got {v['tendon']!r}")
+        if v["muscle_set"] not in ("gait2392", "toy"):
+            raise ValueError(f"muscle_set: must be 'gait2392' or 'toy', got {v['muscle_set']!r}")
+        post = np.asarray(list(v["initial_posture"]), dtype=float)
+        if post.shape != (N_JOINTS,) or not np.isfinite(post).all():
+            raise ValueError(f"initial_posture: need {N_JOINTS} finite angles (rad), got {list(post)}")
+        act = np.asarray(list(v["initial_activation"]), dtype=float)
+        if act.size not in (1, 70) or not np.isfinite(act).all() or (act < 0).any() or (act > 1).any():
+            raise ValueError(f"initial_activation: need 1 or 70 values in [0, 1], got {act.size} values")
+        dur = v["duration"]
+        if not (math.isfinite(dur) and dur >= 0):
+            raise ValueError(f"duration: must be ≥ 0 s, got {dur!r}")
+        if dur > 0:
+            try:
+                ticks(dur, v["control_period"])
+            except ValueError as exc:
+                raise ValueError(f"duration: {exc}") from None
+        if not (math.isfinite(v["real_time_factor"]) and v["real_time_factor"] >= 0):
+            raise ValueError(f"real_time_factor: must be ≥ 0, got {v['real_time_factor']!r}")
+        if not (math.isfinite(v["excitation_timeout"]) and v["excitation_timeout"] > 0):
+            raise ValueError(f"excitation_timeout: must be > 0 s, got {v['excitation_timeout']!r}")
+        if not (isinstance(v["display_decimation"], int) and v["display_decimation"] >= 1):
+            raise ValueError(f"display_decimation: must be an integer ≥ 1, got {v['display_decimation']!r}")
+        if not (math.isfinite(v["status_period"]) and v["status_period"] > 0):
+            raise ValueError(f"status_period: must be > 0 s, got {v['status_period']!r}")
+        if v["preset"] and not os.path.isfile(v["preset"]):
+            raise ValueError(f"preset: file {v['preset']!r} not found")
+        v["initial_posture"] = post
+        v["initial_activation"] = act
+        return v
+
+    def _on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
+        changes = {p.name: p.value for p in params}
+        try:
+            settings = self._read_settings(changes)
+            if "preset" in changes and settings["preset"]:
+                self._load_preset_initial(settings["preset"])
+        except Exception as exc:  # every rejection carries its reason back to the caller
+            return SetParametersResult(successful=False, reason=str(exc))
+        self._settings = settings
+        return SetParametersResult(successful=True)
+
+    def _load_preset_initial(self, path: str) -> tuple[np.ndarray, np.ndarray]:
+        """(initial posture (7,) rad, initial activation (70,)) of a preset: its initial posture and
+        its u_ff expanded to the muscles (as the optimizer's episodes start); a gains-only preset
+        keeps the ``initial_activation`` parameter."""
+        from stance_controller.neural import expand_pairs  # lazy: only with a preset
+        from stance_controller.preset import load_preset
+
+        model = self._model
+        pairs = list(model.pair_names) if model is not None else None
+        p = load_preset(path, pair_names=pairs)
+        posture = p.posture_array("initial")
+        if p.complete and model is not None:
+            act = expand_pairs(p.u_ff_array(pairs), model.pair_index)[0]
+        else:
+            act = np.asarray(self._settings["initial_activation"], dtype=float)
+        return posture, act
+
+    # ------------------------------------------------------------------ plant and episode
+    def _build_plant(self) -> None:
+        s = self._settings
+        key = (s["model"], s["muscle_set"], s["tendon"], s["timestep"], s["control_period"])
+        if key == self._plant_key:
+            return
+        from stance_sim.model import load_model
+        from stance_sim.plant import Plant
+
+        try:
+            model = load_model(s["model"] or None, muscle_set=s["muscle_set"])
+        except (OSError, ValueError) as exc:
+            raise ValueError(f"model: {exc}") from exc
+        self._model = model
+        self._plant = Plant(model, n_sims=1, dt=s["timestep"], control_period=s["control_period"],
+                            tendon=s["tendon"], nthread=1)
+        self._plant_key = key
+        self.muscle_names = list(model.muscle_names)
+        self._muscle_index = rc.name_index(self.muscle_names)
+        from stance_sim.model import JOINT_NAMES
+
+        self.joint_names = list(JOINT_NAMES) + list(rc.PELVIS_NAMES)
+        self._per_ns = rc.period_ns(s["control_period"])
+        self._period_s = float(s["control_period"])
+        self._make_messages()
+
+    def _make_messages(self) -> None:
+        """Pre-built messages (names set once; only stamps and data change per tick)."""
+        self._m_muscle = JointState(name=self.muscle_names)
+        self._m_fiber = JointState(name=self.muscle_names)
+        self._m_act = JointState(name=self.muscle_names)
+        self._m_joint = JointState(name=self.joint_names)
+        self._m_com = PointStamped()
+        self._m_comv = Vector3Stamped()
+        self._m_cop = PointStamped()
+        self._m_grf = (WrenchStamped(), WrenchStamped())
+        for m in (self._m_com, self._m_comv, self._m_cop) + self._m_grf:
+            m.header.frame_id = rc.WORLD_FRAME
+        self._m_clock = ClockMsg()
+
+    def _initial_state(self) -> tuple[np.ndarray, np.ndarray]:
+        s = self._settings
+        if s["preset"]:
+            return self._load_preset_initial(s["preset"])
+        return s["initial_posture"], s["initial_activation"]
+
+    def _reset_episode(self) -> None:
+        """Place the body in the initial posture; the episode begins when it is started."""
+        self._build_plant()
+        posture, act = self._initial_state()
+        act = np.broadcast_to(act, (len(self.muscle_names),))
+        self._sensing = self._plant.reset(posture[None, :], act[None, :])
+        self.episode += 1
+        self._k = 0
+        self._exc.clear()
+        self._await_zero = True
+        self._wait_since = None
+        self._q0 = self._sensing.q.copy()
+        self._j_stab = 0.0
+        self._t_fail = math.nan
+        self.end_reason = ""
+        self.state = IDLE
+        self._last_status_k = -1
+
+    def _begin(self) -> None:
+        """Publish s_0 (and /clock 0) once a controller listens: the controller answers it with
+        the pre-filled excitations for the first loop-delay interval."""
+        self.state = RUNNING
+        self._wall0 = time.monotonic()
+        self._wait_since = None
+        self._publish_tick(self._sensing, 0)
+        self._publish_status()
+        self._pump()
+
+    def _end(self, reason: str, t_fail: float) -> None:
+        self.state = ENDED
+        self.end_reason = reason
+        self._t_fail = t_fail
+        self._exc.clear()
+        self._publish_status()
+        self._ended_at = time.monotonic()
+        if self._settings["exit_on_end"]:
+            import json
+
+            print("STANCE_RESULT " + json.dumps(
+                {"episode": self.episode, "reason": reason, "level": "ERROR" if reason else "OK",
+                 **{k: v for k, v in self.status_values().items() if k != "state"}}), flush=True)
+        self.get_logger().info(f"episode {self.episode} ended at t = {self._k * self._per_ns * 1e-9:.3f} s: "
+                               f"{reason or 'completed'}")
+
+    def _pump(self, budget: int = 1_000_000) -> None:
+        """Step while the current tick's excitation is here (and real-time pacing allows)."""
+        s = self._settings
+        per_s = self._period_s
+        rtf = s["real_time_factor"]
+        n_end = round(s["duration"] / per_s) if s["duration"] > 0 else None
+        while self.state == RUNNING and budget > 0:
+            u = self._exc.get(self._k)
+            if u is None:
+                if self._wait_since is None:
+                    self._wait_since = time.monotonic()
+                return
+            if rtf > 0 and time.monotonic() - self._wall0 < (self._k + 1) * per_s / rtf:
+                return  # the timer comes back when the wall clock catches up
+            del self._exc[self._k]
+            self._wait_since = None
+            budget -= 1
+            running_before = not bool(self._sensing.failed[0])
+            try:
+                sens = self._plant.step(u[None, :])
+            except (FloatingPointError, ArithmeticError, RuntimeError) as exc:
+                self._end("diverged", self._k * per_s)
+                self.get_logger().error(f"plant step failed at tick {self._k}: {exc}")
+                return
+            if running_before:
+                self._j_stab += float(np.abs(sens.q - self._q0).sum(axis=1)[0] * per_s)
+            self._k += 1
+            self._sensing = sens
+            self._publish_tick(sens, self._k)
+            if sens.failed[0] and s["stop_on_failure"]:
+                self._end(sens.fail_reason[0] or "failed", float(sens.fail_time[0]))
+                return
+            if n_end is not None and self._k >= n_end:
+                reason = sens.fail_reason[0] if sens.failed[0] else ""
+                self._end(reason, float(sens.fail_time[0]) if sens.failed[0] else s["duration"])
+                return
+            if self._k - self._last_status_k >= max(1, round(s["status_period"] / per_s)):
+                self._publish_status()
+
+    # ------------------------------------------------------------------ callbacks
+    def _on_excitation(self, msg: JointState) -> None:
+        k = rc.tick_of(msg.header.stamp, self._per_ns)
+        if k is None:
+            self._complain(f"excitation stamped {rc.stamp_ns(msg.header.stamp)} ns is not on the "
+                           f"{self._per_ns} ns tick grid; ignored")
+            return
+        try:  # validate every message, so a broken controller is reported at once
+            u = rc.reorder_by_name(msg.name, rc.as_numpy(msg.position), self._muscle_index,
+                                   "excitation")
+            if not np.isfinite(u).all():
+                raise ValueError("excitation: position contains NaN or inf")
+        except ValueError as exc:
+            self._complain(f"rejected excitation for t = {k * self._per_ns * 1e-9:.4f} s: {exc}")
+            return
+        if self._await_zero:
+            if k != 0:
+                return  # left over from the previous episode
+            self._await_zero = False
+        if k < self._k or self.state == ENDED:
+            return  # stale (already applied) or episode over
+        self._exc[k] = u
+        if self.state == RUNNING and k == self._k:
+            self._pump()
+
+    def _complain(self, text: str) -> None:
+        self.rejected += 1
+        now = time.monotonic()
+        if now - self._last_warn > 1.0:
+            self._last_warn = now
+            self.get_logger().error(text)
+
+    def _on_timer(self) -> None:
+        if self.state == WAITING:
+            if (self._pub_muscle.get_subscription_count() > 0
+                    and self.count_publishers(rc.TOPIC_EXCITATION) > 0):
+                self._begin()
+            return
+        if self.state != RUNNING:
+            return
+        self._pump()
+        if (self.state == RUNNING and self._wait_since is not None
+                and time.monotonic() - self._wait_since > self._settings["excitation_timeout"]):
+            self.get_logger().error(
+                f"no excitation for t = {self._k * self._per_ns * 1e-9:.4f} s within "
+                f"{self._settings['excitation_timeout']:g} s (wall); ending the episode")
+            self._end("controller_timeout", math.nan)
+
+    def _srv_reset(self, _req, resp):
+        try:
+            self._reset_episode()
+        except Exception as exc:
+            resp.success, resp.message = False, f"reset failed: {exc}"
+            self.state = ENDED
+            return resp
+        if self._settings["autostart"]:
+            self.state = WAITING
+        self._publish_status()
+        resp.success, resp.message = True, f"episode {self.episode} ready ({self.state})"
+        return resp
+
+    def _srv_start(self, _req, resp):
+        if self.state == ENDED:
+            resp.success, resp.message = False, "episode ended; call reset first"
+        elif self.state in (RUNNING, WAITING):
+            resp.success, resp.message = True, f"already {self.state}"
+        else:
+            self.state = WAITING if self._k == 0 else RUNNING
+            if self.state == RUNNING:  # resume: pacing restarts from the current tick
+                rtf = self._settings["real_time_factor"]
+                per_s = self._per_ns * 1e-9
+                self._wall0 = time.monotonic() - (self._k * per_s / rtf if rtf > 0 else 0.0)
+                self._wait_since = None
+            self._publish_status()
+            resp.success, resp.message = True, self.state
+        return resp
+
+    def _srv_stop(self, _req, resp):
+        if self.state in (RUNNING, WAITING):
+            self.state = STOPPED if self.state == RUNNING else IDLE
+            self._publish_status()
+            resp.success, resp.message = True, f"stopped at t = {self._k * self._per_ns * 1e-9:.4f} s"
+        else:
+            resp.success, resp.message = False, f"not running ({self.state})"
+        return resp
+
+    # ------------------------------------------------------------------ publishing
+    def _publish_tick(self, s, k: int) -> None:
+        ns = k * self._per_ns
+        self._sim_clock.set_ros_time_override(Time(nanoseconds=ns, clock_type=ClockType.ROS_TIME))
+        rc.set_stamp(self._m_clock.clock, ns)
+        self._pub_clock.publish(self._m_clock)
+        m = self._m_muscle
+        rc.fill_joint_state(m, ns, None, s.mt_length[0], s.mt_velocity[0], s.tendon_force[0])
+        self._pub_muscle.publish(m)
+        if k % self._settings["display_decimation"]:
+            return
+        m = self._m_fiber
+        rc.fill_joint_state(m, ns, None, s.fiber_length[0], s.fiber_velocity[0])
+        self._pub_fiber.publish(m)
+        m = self._m_act
+        rc.fill_joint_state(m, ns, None, s.activation[0], s.excitation[0])
+        self._pub_act.publish(m)
+        m = self._m_joint
+        rc.fill_joint_state(m, ns, None, np.concatenate([s.q[0], s.pelvis[0]]),
+                            np.concatenate([s.qdot[0], s.pelvis_vel[0]]))
+        self._pub_joint.publish(m)
+        for msg, vec, pub in ((self._m_com, s.com[0], self._pub_com),
+                              (self._m_cop, s.cop[0], self._pub_cop)):
+            rc.set_stamp(msg.header.stamp, ns)
+            msg.point.x, msg.point.y, msg.point.z = (float(x) for x in vec)
+            pub.publish(msg)
+        m = self._m_comv
+        rc.set_stamp(m.header.stamp, ns)
+        m.vector.x, m.vector.y, m.vector.z = (float(x) for x in s.com_vel[0])
+        self._pub_comv.publish(m)
+        for foot in (0, 1):
+            m = self._m_grf[foot]
+            rc.set_stamp(m.header.stamp, ns)
+            w = s.grf[0, foot]
+            m.wrench.force.x, m.wrench.force.y, m.wrench.force.z = (float(x) for x in w[:3])
+            m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z = (float(x) for x in w[3:])
+            self._pub_grf[foot].publish(m)
+
+    def status_values(self) -> dict[str, str]:
+        """The key/values of the status message (all str, numbers in repr for exactness)."""
+        t = float(self._sensing.t[0]) if self._sensing is not None else 0.0
+        return {"state": self.state, "episode": str(self.episode), "time": repr(t),
+                "tick": str(self._k), "t_fail": repr(self._t_fail),
+                "j_stability": repr(self._j_stab), "rejected": str(self.rejected)}
+
+    def _publish_status(self) -> None:
+        msg = DiagnosticStatus(name="stance/plant", hardware_id="stance_plant")
+        if self.state == ENDED and self.end_reason:
+            msg.level, msg.message = DiagnosticStatus.ERROR, self.end_reason
+        elif self.state == ENDED:
+            msg.level, msg.message = DiagnosticStatus.OK, "completed"
+        elif self._sensing is not None and self._sensing.failed[0]:
+            msg.level, msg.message = DiagnosticStatus.ERROR, self._sensing.fail_reason[0]
+        else:
+            msg.level, msg.message = DiagnosticStatus.OK, "standing" if self.state == RUNNING else self.state
+        msg.values = [KeyValue(key=k, value=v) for k, v in self.status_values().items()]
+        self._pub_status.publish(msg)
+        self._last_status_k = self._k
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console entry point `stance-plant` / `ros2 run stance_sim plant`."""
+    rc.ensure_localhost_discovery()
+    return rc.run_main(lambda: PlantNode(), args, until=_should_exit)
+
+
+def _should_exit(node: "PlantNode") -> bool:
+    """With exit_on_end, leave 0.5 s (wall) after the episode ended so the last status goes out."""
+    return (node.state == ENDED and node._settings["exit_on_end"] and node._ended_at is not None
+            and time.monotonic() - node._ended_at > 0.5)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,244 @@
+"""Shared ROS 2 plumbing for the stance nodes: topic names, QoS, sim-time stamps, executors, main().
+
+Everything here is transport only (no physics). Sim time is carried as integer nanoseconds so
+that the stamp of control tick k is exactly ``k * period_ns`` and maps back to k without rounding.
+"""
+from __future__ import annotations
+
+import array
+import os
+import sys
+from typing import Callable, Iterable, Sequence
+
+import numpy as np
+
+# --- discovery ----------------------------------------------------------------------------------
+
+
+def ensure_localhost_discovery() -> None:
+    """Default the DDS discovery range to this machine (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST).
+
+    A value already set by the user is kept.
+    """
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+
+
+ensure_localhost_discovery()
+
+import rclpy  # noqa: E402  (after the environment default above)
+from rclpy.qos import (  # noqa: E402
+    DurabilityPolicy,
+    HistoryPolicy,
+    QoSProfile,
+    ReliabilityPolicy,
+)
+
+# --- names --------------------------------------------------------------------------------------
+TOPIC_CLOCK = "/clock"
+TOPIC_MUSCLE_STATES = "/stance/muscle_states"
+TOPIC_FIBER_STATES = "/stance/fiber_states"
+TOPIC_ACTIVATION = "/stance/activation"
+TOPIC_JOINT_STATES = "/joint_states"
+TOPIC_COM = "/stance/com"
+TOPIC_COM_VELOCITY = "/stance/com_velocity"
+TOPIC_COP = "/stance/cop"
+TOPIC_GRF_RIGHT = "/stance/grf/right"
+TOPIC_GRF_LEFT = "/stance/grf/left"
+TOPIC_STATUS = "/stance/status"
+TOPIC_EXCITATION = "/stance/excitation"
+SRV_RESET = "/stance/plant/reset"
+SRV_START = "/stance/plant/start"
+SRV_STOP = "/stance/plant/stop"
+WORLD_FRAME = "world"
+PELVIS_NAMES = ("pelvis_tx", "pelvis_ty", "pelvis_tilt")
+
+# --- QoS ----------------------------------------------------------------------------------------
+#: Depth of the per-tick streams. The plant runs at most (tau_fb + tau_trans) / period ticks ahead
+#: of the controller (80 at the defaults), so 1000 samples never overflow in normal operation.
+STREAM_DEPTH = 1000
+
+#: Per-tick data the control loop depends on (muscle states, excitation): reliable, deep history,
+#: so no sample is ever dropped and results do not depend on scheduling.
+QOS_STREAM = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=STREAM_DEPTH,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+#: Display / recording topics (joint states, CoM, CoP, GRF, fibre states, activation).
+QOS_DISPLAY = QOS_STREAM
+#: /clock as rclpy's time source subscribes to it (reliable, depth 1 is what rclpy uses; we keep
+#: a little history so a recorder sees every tick).
+QOS_CLOCK = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=10,
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE,
+)
+#: Status: latched (transient local), so a node that joins late sees the last episode state.
+QOS_STATUS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=10,
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
+
+# --- sim time -----------------------------------------------------------------------------------
+
+
+def period_ns(period: float) -> int:
+    """Control period in integer nanoseconds; raises ValueError if it is not a whole number of ns."""
+    ns = round(period * 1e9)
+    if ns <= 0 or abs(ns - period * 1e9) > 1e-3:
+        raise ValueError(f"control_period: {period!r} s is not a positive whole number of nanoseconds")
+    return int(ns)
+
+
+def set_stamp(stamp, ns: int) -> None:
+    """Write integer nanoseconds into a builtin_interfaces/Time (in place)."""
+    stamp.sec, stamp.nanosec = divmod(int(ns), 1_000_000_000)
+
+
+def stamp_ns(stamp) -> int:
+    """builtin_interfaces/Time → integer nanoseconds."""
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def tick_of(stamp, per_ns: int) -> int | None:
+    """Control tick index for a stamp, or None when the stamp is not on the tick grid."""
+    ns = stamp_ns(stamp)
+    k, rem = divmod(ns, per_ns)
+    return int(k) if rem == 0 else None
+
+
+# --- message helpers ----------------------------------------------------------------------------
+
+
+def fill_joint_state(msg, ns: int, names: Sequence[str] | None, position=None, velocity=None,
+                     effort=None) -> None:
+    """Fill a sensor_msgs/JointState in place (names only if given: reuse across ticks)."""
+    set_stamp(msg.header.stamp, ns)
+    if names is not None:
+        msg.name = list(names)
+    # array('d') assignment from a float64 ndarray is the fast path in rclpy's generated setters
+    msg.position = _as_f64(position)
+    msg.velocity = _as_f64(velocity)
+    msg.effort = _as_f64(effort)
+
+
+def _as_f64(x) -> array.array:
+    """float64 array.array from anything array-like (bytes copy: the fast path for rclpy setters)."""
+    out = array.array("d")
+    if x is not None:
+        out.frombytes(np.ascontiguousarray(x, dtype=np.float64).ravel().tobytes())
+    return out
+
+
+def as_numpy(seq) -> np.ndarray:
+    """A received float64 sequence (array.array or list) as a new float64 ndarray."""
+    if isinstance(seq, array.array) and seq.typecode == "d":
+        return np.frombuffer(seq, dtype=np.float64).copy()
+    return np.asarray(seq, dtype=np.float64)
+
+
+def name_index(expected: Sequence[str]) -> dict[str, int]:
+    """Map name → position (for accepting arrays in any order by name)."""
+    return {n: i for i, n in enumerate(expected)}
+
+
+def reorder_by_name(names: Iterable[str], values: Sequence[float], index: dict[str, int],
+                    field: str) -> np.ndarray:
+    """Return ``values`` re-ordered into ``index``'s order; raise ValueError naming the problem.
+
+    Every expected name must appear exactly once; unknown names are rejected.
+    """
+    names = list(names)
+    n = len(index)
+    if len(names) != len(values):
+        raise ValueError(f"{field}: {len(names)} names but {len(values)} values")
+    if len(names) == n and all(index.get(nm, -1) == i for i, nm in enumerate(names)):
+        return np.asarray(values, dtype=np.float64)  # already in order (the common case)
+    out = np.full(n, np.nan)
+    seen = np.zeros(n, dtype=bool)
+    unknown = []
+    for nm, v in zip(names, values):
+        i = index.get(nm)
+        if i is None:
+            unknown.append(nm)
+            continue
+        if seen[i]:
+            raise ValueError(f"{field}: name {nm!r} given twice")
+        seen[i] = True
+        out[i] = v
+    if unknown:
+        raise ValueError(f"{field}: unknown names {unknown[:5]}{' …' if len(unknown) > 5 else ''}")
+    if not seen.all():
+        missing = [nm for nm, i in index.items() if not seen[i]]
+        raise ValueError(f"{field}: missing {len(missing)} names, e.g. {missing[:5]}")
+    return out
+
+
+# --- executors and main -------------------------------------------------------------------------
+
+
+def make_executor(context=None, kind: str = "events"):
+    """Executor for the stance nodes: 'events' (rclpy.experimental.EventsExecutor, the default:
+    several-fold lower per-callback cost) or 'single' (SingleThreadedExecutor)."""
+    if kind == "events":
+        from rclpy.experimental import EventsExecutor
+        return EventsExecutor(context=context)
+    if kind == "single":
+        from rclpy.executors import SingleThreadedExecutor
+        return SingleThreadedExecutor(context=context)
+    raise ValueError(f"executor: unknown kind {kind!r} (use 'events' or 'single')")
+
+
+def executor_kind_from_env() -> str:
+    """STANCE_EXECUTOR=events|single picks the executor of the console entry points."""
+    return os.environ.get("STANCE_EXECUTOR", "events")
+
+
+def run_main(make_node: Callable[[], object], args: list[str] | None = None,
+             until: Callable[[object], bool] | None = None) -> int:
+    """Console entry point body: init, build the node, spin until SIGINT/SIGTERM (rclpy's signal
+    handlers shut the context down) or until ``until(node)`` is true, then destroy the node and
+    shut down cleanly. Bad parameters (ValueError/StanceError) exit with code 2 and one line."""
+    ensure_localhost_discovery()
+    from rclpy.executors import ExternalShutdownException
+    rclpy.init(args=args if args is not None else sys.argv)
+    node = None
+    executor = make_executor(kind=executor_kind_from_env())
+    code = 0
+    try:
+        node = make_node()
+        executor.add_node(node)
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+            if until is not None and until(node):
+                break
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except Exception as exc:
+        if _is_user_error(exc):
+            print(f"error: {exc}", file=sys.stderr)
+            code = 2
+        else:
+            raise
+    finally:
+        try:
+            executor.shutdown(timeout_sec=1.0)
+        except Exception:
+            pass
+        if node is not None:
+            try:
+                node.destroy_node()
+            except Exception:
+                pass
+        rclpy.try_shutdown()
+    return code
+
+
+def _is_user_error(exc: BaseException) -> bool:
+    if isinstance(exc, ValueError):
+        return True
+    try:
+        from stance_sim.errors import StanceError
+    except ImportError:
+        return False
+    return isinstance(exc, StanceError)
