@@ -24,7 +24,7 @@ import mujoco.batch
 import numpy as np
 
 from .activation import activation_step
-from .contact import ContactParams, sphere_forces
+from .contact import ContactParams, contact_geometry, foot_wrenches, sphere_forces
 from .errors import ModelError
 from .model import JOINT_NAMES, StanceModel
 from .muscles import MillardMuscles, MuscleParams
@@ -293,15 +293,8 @@ class Plant:
     def _apply_forces(self) -> None:
         """Write the muscle and contact forces of the current state for the next MuJoCo step."""
         self._ctrl[:, self._actuator_ids] = -self.muscles.tendon_force
-        force, point = self._sphere_force, self._sphere_point
-        wrench = np.zeros((self.n_sims, 2, 6))
-        com = self._xipos[:, self._foot_body_ids, :]  # (B,2,3)
-        for foot in (0, 1):
-            sel = self._sphere_foot == foot
-            f = force[:, sel, :]
-            r = point[:, sel, :] - com[:, foot : foot + 1, :]
-            wrench[:, foot, :3] = f.sum(axis=1)
-            wrench[:, foot, 3:] = np.cross(r, f).sum(axis=1)
+        com = self._xipos[:, self._foot_body_ids, :]  # (B,2,3) foot body CoM
+        wrench = foot_wrenches(self._sphere_force, self._sphere_point, com, self._sphere_foot)
         xfrc = self._xfrc
         xfrc[:] = 0.0
         xfrc[:, self._foot_body_ids, :] = wrench
@@ -314,10 +307,8 @@ class Plant:
 
     def _compute_contact(self) -> None:
         centers = self._site_xpos[:, self._sphere_site_ids, :]
-        # velocity of the material point at the contact (just below the centre)
-        approx_point = centers.copy()
-        approx_point[..., 2] = np.minimum(centers[..., 2] - self._sphere_radius, 0.0)
-        vel = self._point_velocity(self._sphere_body_ids, approx_point)
+        _, point = contact_geometry(centers, self._sphere_radius)
+        vel = self._point_velocity(self._sphere_body_ids, point)
         force, point = sphere_forces(centers, vel, self._sphere_radius, self.contact)
         self._sphere_force = force
         self._sphere_point = point
