@@ -44,6 +44,7 @@ def osim():
     return require_opensim()
 
 
+_DOMAIN_COUNTER = [0]
 _DOMAIN_LOCK_DIR = pathlib.Path(os.environ.get("STANCE_DOMAIN_LOCK_DIR", "/tmp/stance-ros-domains"))
 #: Fast DDS maps domain d to UDP ports 7400 + 250·d (+ participant offsets); 1..101 stays below
 #: Linux's ephemeral range (32768+) for any participant count a test starts.
@@ -58,7 +59,10 @@ def _acquire_domain():
     import fcntl
     _DOMAIN_LOCK_DIR.mkdir(parents=True, exist_ok=True)
     n = len(_DOMAIN_RANGE)
-    start = (os.getpid() * 7919) % n  # spread the first try over the range
+    _DOMAIN_COUNTER[0] += 1
+    # spread first tries over the range, and move on per test: a domain just released may still
+    # hold the previous test's participants in other processes' discovery caches
+    start = (os.getpid() * 7919 + _DOMAIN_COUNTER[0] * 17) % n
     for i in range(n):
         domain = _DOMAIN_RANGE[(start + i) % n]
         fh = open(_DOMAIN_LOCK_DIR / f"{domain}.lock", "a+")

@@ -80,8 +80,11 @@ PAPER_PRESET = REPO / "models" / "presets" / "paper_table2.yaml"
 DURATION = {"falls": 0.4, "stands": 0.3}
 #: Wall-clock allowance for one in-process episode on a loaded 2-core machine.
 WALL_LIMIT = 120.0
-#: (P, D) of the Eq 12–14 gain pattern and the uniform u_ff of each case.
-CASES = {"falls": (0.5, 0.1, 0.02), "stands": (50.0, 5.0, 0.1)}
+#: (P, D) of the Eq 12–14 gain pattern, uniform u_ff, and τ_fb = τ_trans (s) of each case.
+#: 'falls': the paper's delays (streaming path: the plant runs 80 ticks ahead), fell at ~0.17 s
+#: when written; 'stands': zero delay (lockstep path), held the 0.3 s when written. The tests
+#: assert equality with direct mode, whatever the outcome.
+CASES = {"falls": (0.5, 0.1, 0.02, 0.02), "stands": (50.0, 10.0, 0.2, 0.0)}
 
 
 def model():
@@ -99,8 +102,9 @@ def write_presets(folder: pathlib.Path, mdl) -> dict[str, pathlib.Path]:
 
     doc = yaml.safe_load(PAPER_PRESET.read_text())
     out = {}
-    for name, (P, D, u) in CASES.items():
+    for name, (P, D, u, tau) in CASES.items():
         d = dict(doc, name=f"test_{name}", kind="full")
+        d["delays"] = {"tau_fb": float(tau), "tau_trans": float(tau)}
         d["u_ff"] = {p: float(u) for p in mdl.pair_names}
         d["gains"] = {k: float(v) for k, v in pd_pattern(P, D).items()}
         d["provenance"] = {"purpose": "ROS graph tests"}
@@ -142,24 +146,35 @@ class Recorder:
         from sensor_msgs.msg import JointState
 
         self.node = node
-        self.samples: dict[str, list[list]] = {"q": [], "activation": []}
-        self.stamps: dict[str, list[list]] = {"q": [], "activation": []}
+        keys = ("q", "activation", "excitation", "L", "Ldot")
+        self.samples: dict[str, list[list]] = {k: [] for k in keys}
+        self.stamps: dict[str, list[list]] = {k: [] for k in keys}
         self.final: dict[int, dict] = {}
         self.last_status = None
         node.create_subscription(JointState, rc.TOPIC_JOINT_STATES,
                                  lambda m: self._add("q", m, 7), rc.QOS_DISPLAY)
-        node.create_subscription(JointState, rc.TOPIC_ACTIVATION,
-                                 lambda m: self._add("activation", m, None), rc.QOS_DISPLAY)
+        node.create_subscription(JointState, rc.TOPIC_ACTIVATION, self._activation, rc.QOS_DISPLAY)
+        node.create_subscription(JointState, rc.TOPIC_MUSCLE_STATES, self._muscles, rc.QOS_STREAM)
         node.create_subscription(DiagnosticStatus, rc.TOPIC_STATUS, self._status, rc.QOS_STATUS)
 
-    def _add(self, key, msg, width):
+    def _activation(self, msg):
+        self._add("activation", msg, None)
+        self._add("excitation", msg, None, "velocity")
+
+    def _muscles(self, msg):
+        self._add("L", msg, None)
+        self._add("Ldot", msg, None, "velocity")
+
+    def _add(self, key, msg, width, field="position"):
         ns = rc.stamp_ns(msg.header.stamp)
+        if ns == 0 and self.stamps[key] and self.stamps[key][-1] == [0]:
+            return  # s_0 repeated while the plant waits for the first excitation
         if ns == 0:
             self.samples[key].append([])
             self.stamps[key].append([])
         if not self.samples[key]:
             return
-        x = rc.as_numpy(msg.position)
+        x = rc.as_numpy(getattr(msg, field))
         self.samples[key][-1].append(x[:width] if width else x)
         self.stamps[key][-1].append(ns)
 

@@ -44,3 +44,40 @@ def test_uff_search_2x2_real_episodes(model, tmp_path):
     r = single(U.make_uff_spec(pts[3:4], q, model.groups))
     assert r.t_fail[0] == cands[3].t_fail
     np.testing.assert_array_equal(r.final_posture[0], cands[3].posture)
+
+
+def test_posture_statics_cop_under_com_and_ankle_moment(model):
+    """Whole-body statics: CoP = CoM_x; the ankle torque equals the moment of the foot's loads."""
+    import mujoco
+    an = PostureAnalyzer(model)
+    q = full_posture(np.radians([-5.0, 5.0, 3.0]))
+    s = an.analyse(q)
+    assert s.cop_x == pytest.approx(s.com_x, abs=1e-9)
+    assert np.all(s.contact_force[:, 1] >= 0.0)
+    m = model.mj_model
+    d = mujoco.MjData(m)
+    model.set_posture(d, q)
+    mujoco.mj_forward(m, d)
+    foot = int(model.foot_body_ids[0])
+    jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "ankle_angle_r")
+    anchor, axis = d.xanchor[jid], d.xaxis[jid]
+    g = float(np.linalg.norm(m.opt.gravity))
+    w_half = 0.5 * float(m.body_mass[1:].sum()) * g
+    sp = model.spheres
+    sel = np.asarray(sp.body_ids) == foot
+    pts = d.site_xpos[np.asarray(sp.site_ids)[sel]]
+    load_at = np.array([s.com_x, pts[:, 1].mean(), (pts[:, 2] - np.asarray(sp.radius)[sel]).mean()])
+    # moment about the ankle axis of the ground load (at x = CoM_x) and of the foot's weight
+    moment = float(axis @ (np.cross(load_at - anchor, [0.0, 0.0, w_half])
+                           + np.cross(d.xipos[foot] - anchor, [0.0, 0.0, -float(m.body_mass[foot]) * g])))
+    assert abs(s.joint_torque[3]) == pytest.approx(abs(moment), rel=1e-6, abs=1e-6)
+    assert abs(moment) > 1.0  # the posture is not trivially balanced at the ankle
+
+
+def test_posture_outside_support_is_rejected(model):
+    an = PostureAnalyzer(model)
+    ok = an.analyse(full_posture(np.radians([-5.0, 5.0, 3.0])))
+    bad = an.analyse(full_posture(np.radians([-5.0, 5.0, 25.0])))  # CoM far in front of the toes
+    assert ok.pelvis_residual < 1e-6
+    assert bad.com_x > bad.contact_x.max()
+    assert bad.pelvis_residual > 0.01 and bad.j_pos() > 1e3 * ok.j_pos()

@@ -104,7 +104,7 @@ def test_parameter_rejection_keeps_previous_values(ros_domain, presets, model):
             assert len(res) == 1 and not res[0].successful, (field, res)
             assert field in res[0].reason, (field, res[0].reason)
         assert ctrl.get_parameter("gains.kp_hip_ext").value == before
-        assert ctrl.get_parameter("tau_fb").value == pytest.approx(0.04)
+        assert ctrl.get_parameter("tau_fb").value == pytest.approx(gc.CASES["falls"][3])
         # a valid change is accepted (and validated as a whole)
         assert ctrl.set_parameters([Parameter("gains.kp_hip_ext", value=before + 1.0)])[0].successful
         assert ctrl.get_parameter("gains.kp_hip_ext").value == before + 1.0
@@ -149,3 +149,62 @@ def test_controller_gone_ends_episode_with_controller_timeout(ros_domain, preset
         assert ans.success
         pub.publish(out)
         assert spin_until(ex, lambda: plant.rejected >= 1, 5.0)
+
+
+def test_alternative_pd_controller_drives_the_plant_through_the_contract(ros_domain, presets):
+    """stance-pd-controller (messages only, no model file) drives the plant; the excitation the
+    plant applied over each tick is the PD law of the muscle states published at its start."""
+    from stance_controller.pd_node import PDControllerNode
+    from stance_sim.plant_node import PlantNode
+
+    kp, kd, u_base = 3.0, 0.5, 0.07
+    with ros_context(ros_domain) as (ctx, ex):
+        plant = PlantNode(context=ctx, parameter_overrides=[
+            Parameter("preset", value=str(presets["falls"])), Parameter("duration", value=0.08),
+            Parameter("excitation_timeout", value=20.0)])
+        pd = PDControllerNode(context=ctx, parameter_overrides=[
+            Parameter("kp", value=kp), Parameter("kd", value=kd), Parameter("u_base", value=u_base)])
+        rec = gc.Recorder(rclpy.node.Node("test_recorder", context=ctx))
+        for n in (rec.node, plant, pd):
+            ex.add_node(n)
+        assert spin_until(ex, lambda: rec.ended(1), gc.WALL_LIMIT), rec.last_status
+        assert spin_until(ex, lambda: rec.complete(1), 5.0)
+        ep = rec.episode(1)
+        bad = pd.set_parameters([Parameter("u_base", value=2.0)])
+        assert not bad[0].successful and "u_base" in bad[0].reason
+    st = ep["status"]
+    assert st["message"] != "controller_timeout" and int(st["tick"]) >= 20, st
+    L, Ld, u_applied = ep["L"], ep["Ldot"], ep["excitation"]
+    law = np.clip(u_base + kp * (L - L[0]) / L[0] + kd * Ld / L[0], 0.0, 1.0)
+    np.testing.assert_allclose(u_applied[1:], law[:-1], rtol=0, atol=1e-15)
+    assert np.ptp(u_applied[1:]) > 1e-4  # feedback acted (not a constant excitation)
+
+
+def test_real_time_pacing_and_stop_start_keep_the_numbers(ros_domain, presets, model):
+    """real_time_factor 0.5 paces the wall clock (≥ 2 s wall per sim s); stop pauses, start
+    resumes; the episode still equals direct mode bit for bit."""
+    duration = 0.1
+    ref = gc.direct_episode(model, presets["falls"], duration)
+    with ros_context(ros_domain) as (ctx, ex):
+        from stance_controller.controller_node import ControllerNode
+        from stance_sim.plant_node import PlantNode
+
+        plant = PlantNode(context=ctx, parameter_overrides=[
+            Parameter("preset", value=str(presets["falls"])), Parameter("duration", value=duration),
+            Parameter("real_time_factor", value=0.5), Parameter("excitation_timeout", value=20.0)])
+        ctrl = ControllerNode(context=ctx, parameter_overrides=[
+            Parameter("preset", value=str(presets["falls"]))])
+        rec = gc.Recorder(rclpy.node.Node("test_recorder", context=ctx))
+        for n in (rec.node, plant, ctrl):
+            ex.add_node(n)
+        assert spin_until(ex, lambda: plant._k >= 30, gc.WALL_LIMIT)
+        assert call_trigger(rec.node, ex, "/stance/plant/stop").success
+        k_stopped = plant._k
+        spin_until(ex, lambda: False, 0.3)
+        assert plant._k == k_stopped and plant.state == "stopped"
+        assert call_trigger(rec.node, ex, "/stance/plant/start").success
+        assert spin_until(ex, lambda: rec.ended(1), gc.WALL_LIMIT), rec.last_status
+        assert spin_until(ex, lambda: rec.complete(1), 5.0)
+        gc.assert_matches(rec.episode(1), ref, plant)
+        # pacing: from t = 0 to the end took at least duration / rtf of wall time
+        assert plant._ended_at - plant._wall0 >= 0.99 * duration / 0.5

@@ -71,7 +71,7 @@ def test_killed_controller_process_ends_episode_with_reason(ros_domain, presets)
                          *ros_params({"preset": str(presets["stands"])}))
     try:
         with ros_context(ros_domain) as (ctx, ex):
-            plant = _plant(ctx, presets["stands"], 30.0, 1.0)
+            plant = _plant(ctx, presets["stands"], 30.0, 2.0)
             rec = gc.Recorder(rclpy.node.Node("test_recorder", context=ctx))
             ex.add_node(rec.node)
             ex.add_node(plant)

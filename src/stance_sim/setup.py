@@ -1,7 +1,15 @@
 """ament_python package stance_sim (also pip-installable)."""
+import glob
+import os
+
 from setuptools import find_packages, setup
 
 PACKAGE = "stance_sim"
+HERE = os.path.dirname(os.path.abspath(__file__))
+# The generated model lives in the repository's models/ (one level above src/); colcon installs it
+# into share/stance_sim/models so that an installed workspace finds it (see stance_sim.model).
+MODEL_FILES = sorted(os.path.relpath(p, HERE) for p in glob.glob(os.path.join(HERE, "..", "..", "models", "*.*")))
+PRESET_FILES = sorted(os.path.relpath(p, HERE) for p in glob.glob(os.path.join(HERE, "..", "..", "models", "presets", "*.yaml")))
 
 setup(
     name=PACKAGE,
@@ -10,6 +18,8 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
+        ("share/" + PACKAGE + "/models", MODEL_FILES),
+        ("share/" + PACKAGE + "/models/presets", PRESET_FILES),
     ],
     include_package_data=True,
     install_requires=["setuptools"],

@@ -117,11 +117,17 @@ class ControllerNode(Node):
         self.add_pre_set_parameters_callback(self._expand_preset)
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
-        self._kin = None  # a plant used only for kinematics (L0) and muscle V_max
+        from stance_sim.plant import Plant
+
+        # a plant used only for kinematics (L0 at the objective posture) and the muscles' V_max;
+        # built before subscribing, so the first sensing is answered at once
+        self._kin = Plant(self.model, n_sims=1, dt=self.config.control_period,
+                          control_period=self.config.control_period, nthread=1)
         self._core = None
         self._last_k: int | None = None
         self._per_ns = rc.period_ns(self.config.control_period)
         self._outbox: list[JointState] = []
+        self._msg = JointState(name=self.muscle_names)
         self.gaps = 0
         self.episodes = 0
         self._pub = self.create_publisher(JointState, rc.TOPIC_EXCITATION, rc.QOS_STREAM)
@@ -173,13 +179,9 @@ class ControllerNode(Node):
     # ------------------------------------------------------------------ control
     def _start_episode(self, L_initial: np.ndarray) -> None:
         from stance_controller.neural import NeuralController, expand_pairs
-        from stance_sim.plant import Plant
 
         cfg = self.config = self._pending
         self._per_ns = rc.period_ns(cfg.control_period)
-        if self._kin is None:
-            self._kin = Plant(self.model, n_sims=1, dt=cfg.control_period,
-                              control_period=cfg.control_period, nthread=1)
         n = len(self.muscle_names)
         kp, kd = gains_mod.expand_gains(cfg.gains, self.model.groups)
         L0 = self._kin.mt_lengths_at(cfg.objective_posture[None, :])
@@ -189,8 +191,12 @@ class ControllerNode(Node):
             tau_trans=cfg.tau_trans, u_ff=expand_pairs(cfg.u_ff_pairs, self.model.pair_index),
             kp=kp, kd=kd, L0=L0, v_max=self._kin.vmax_mps)
         self.episodes += 1
+        self._prefill(L_initial)
+
+    def _prefill(self, L_initial: np.ndarray) -> None:
+        """Excitations for t_0 … t_{n−1}: from (L(0), L̇ = 0), as the pre-filled delay lines."""
         u0 = self._core.initial_excitation(L_initial[None, :])[0]
-        for k in range(cfg.n_delay):
+        for k in range(self.config.n_delay):
             self._send(k, u0)
 
     def _on_sensing(self, msg: JointState) -> None:
@@ -199,13 +205,21 @@ class ControllerNode(Node):
             self.get_logger().error("muscle state stamp off the tick grid; ignored")
             return
         try:
-            L = rc.reorder_by_name(msg.name, rc.as_numpy(msg.position), self._index, "muscle_states")
-            Ld = rc.reorder_by_name(msg.name, rc.as_numpy(msg.velocity), self._index,
-                                    "muscle_states.velocity")
+            if msg.name == self.muscle_names:  # the plant's order: no re-ordering needed
+                L, Ld = rc.as_numpy(msg.position), rc.as_numpy(msg.velocity)
+                if L.size != len(self.muscle_names) or Ld.size != L.size:
+                    raise ValueError("muscle_states: position/velocity lengths differ from name")
+            else:
+                L = rc.reorder_by_name(msg.name, rc.as_numpy(msg.position), self._index,
+                                       "muscle_states")
+                Ld = rc.reorder_by_name(msg.name, rc.as_numpy(msg.velocity), self._index,
+                                        "muscle_states.velocity")
         except ValueError as exc:
             self.get_logger().error(str(exc))
             return
-        if k == 0:
+        if k == 0 and self._last_k == 0 and self._core is not None:
+            self._prefill(L)  # s_0 repeated by a plant still waiting for tick 0: answer again
+        elif k == 0:
             self._start_episode(L)
         elif self._core is None:
             return  # joined mid-episode: wait for the next episode start
@@ -225,11 +239,14 @@ class ControllerNode(Node):
         return idx
 
     def _send(self, k: int, u: np.ndarray) -> None:
-        msg = JointState()
-        rc.fill_joint_state(msg, k * self._per_ns, self.muscle_names, u)
         if self._outbox or self._pub.get_subscription_count() == 0:
-            self._outbox.append(msg)  # not matched yet: keep order, flush from the timer
+            msg = JointState()  # not matched yet: keep order, flush from the timer
+            rc.fill_joint_state(msg, k * self._per_ns, self.muscle_names, u)
+            if len(self._outbox) < 100_000:
+                self._outbox.append(msg)
             return
+        msg = self._msg  # reused: names set once, publish copies it out
+        rc.fill_joint_state(msg, k * self._per_ns, None, u)
         self._pub.publish(msg)
 
     def _flush(self) -> None:

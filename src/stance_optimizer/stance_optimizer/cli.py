@@ -33,8 +33,15 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--model", default=None, help="model card (default models/stance70.yaml)")
     ap.add_argument("--muscle-set", default="gait2392", choices=("gait2392", "toy"))
     ap.add_argument("--quiet", action="store_true")
+    g = ap.add_argument_group("posture")
+    g.add_argument("--w-static", type=float, default=1e4, help="Eq 6 weight of J_static, 1/m² (paper 1e4)")
+    g.add_argument("--w-omega", type=float, default=0.1, help="Eq 6 weight of J_Ω, 1/(N·m)² (paper 0.1)")
     g = ap.add_argument_group("uff")
     g.add_argument("--grid", type=float, nargs=3, default=(0.0, 2.0, 0.1), metavar=("LO", "HI", "STEP"))
+    g.add_argument("--p-values", type=float, nargs="+", default=None,
+                   help="explicit P values (overrides --grid for P), e.g. a log-spaced widened grid")
+    g.add_argument("--d-values", type=float, nargs="+", default=None,
+                   help="explicit D values (overrides --grid for D)")
     g.add_argument("--uff-duration", type=float, default=60.0)
     g.add_argument("--window", type=float, nargs=2, default=(3.0, 5.0))
     g.add_argument("--chunk", type=int, default=21)
@@ -69,12 +76,15 @@ def stage_posture(args: argparse.Namespace, run: pathlib.Path, model: Any) -> np
     from .posture import PAPER_TABLE1_DEG, optimise_posture, opensim_to_paper_deg
     q, st, res = optimise_posture(model, CmaSettings(popsize=10, sigma0=math.radians(2.0), max_iter=300,
                                                      seed=args.seed), run / "posture.pkl", args.resume,
-                                  not args.quiet)
+                                  not args.quiet, w_static=args.w_static, w_omega=args.w_omega)
     deg = opensim_to_paper_deg(q)
     doc = {"q_rad_opensim": q.tolist(), "q_deg_paper": deg.tolist(), "table1_deg_paper": list(PAPER_TABLE1_DEG),
            "com_x": st.com_x, "cop_x": st.cop_x, "bos_x": st.bos_x, "j_static": st.j_static,
-           "j_omega": st.j_omega, "joint_torque": st.joint_torque.tolist(), "generations": res.generations}
+           "j_omega": st.j_omega, "joint_torque": st.joint_torque.tolist(), "generations": res.generations,
+           "w_static": args.w_static, "w_omega": args.w_omega, "j_pos": st.j_pos(args.w_static, args.w_omega)}
     (run / "posture.json").write_text(json.dumps(doc, indent=1))
+    print(f"CoM_x {st.com_x:.4f} m, CoP_x {st.cop_x:.4f} m, BoS_x {st.bos_x:.4f} m, J_static {st.j_static:.3g} m², "
+          f"J_Ω {st.j_omega:.4g} N²m²")
     print("q (deg, paper convention) vs Table 1:")
     for i in range(7):
         print(f"  q{i + 1}: {deg[i]:7.2f}   paper {PAPER_TABLE1_DEG[i]:6.1f}")
@@ -85,7 +95,10 @@ def _posture(args: argparse.Namespace, run: pathlib.Path) -> np.ndarray:
     path = pathlib.Path(args.posture_file) if args.posture_file else run / "posture.json"
     if not path.exists():
         raise SystemExit(f"stance-optimize: no objective posture at {path}; run the 'posture' stage first")
-    return np.asarray(json.loads(path.read_text())["q_rad_opensim"], float)
+    text = path.read_text()
+    if path != run / "posture.json" and not (run / "posture.json").exists():
+        (run / "posture.json").write_text(text)  # the run folder records the posture it used
+    return np.asarray(json.loads(text)["q_rad_opensim"], float)
 
 
 def stage_uff(args: argparse.Namespace, run: pathlib.Path, model: Any, backend: Any) -> None:
@@ -93,8 +106,12 @@ def stage_uff(args: argparse.Namespace, run: pathlib.Path, model: Any, backend: 
     from .evaluators import EpisodeEvaluator
     q = _posture(args, run)
     vals = U.grid_values(*args.grid)
+    p_vals = np.asarray(args.p_values, float) if args.p_values else vals
+    d_vals = np.asarray(args.d_values, float) if args.d_values else vals
+    if np.any(p_vals < 0) or np.any(d_vals < 0):
+        raise SystemExit("stance-optimize: --p-values/--d-values must be >= 0")
     ev = EpisodeEvaluator(backend, U.uff_config(args.uff_duration, tuple(args.window)), args.muscle_set)
-    cands = U.run_uff_search(U.pd_grid(vals, vals), q, model.groups, ev, args.uff_duration, run, args.chunk,
+    cands = U.run_uff_search(U.pd_grid(p_vals, d_vals), q, model.groups, ev, args.uff_duration, run, args.chunk,
                              args.resume, not args.quiet)
     print(f"{sum(c.stood for c in cands)} of {len(cands)} (P, D) points stood {args.uff_duration} s")
 

@@ -12,9 +12,10 @@ Episode row layout (P = 294, all SI, joint order ``stance_sim.model.JOINT_NAMES`
     [14:84]   initial_activation         [84:154]  u_ff
     [154:224] kp                          [224:294] kd
 
-Episode header layout (H = 10): duration s, dt s, control_period s, tau_fb s, tau_trans s,
+Episode header layout (H = 11): duration s, dt s, control_period s, tau_fb s, tau_trans s,
 tendon (0 = compliant, 1 = rigid), window t1 s (nan = none), window t2 s, stop_on_failure (0/1),
-model muscle set (0 = gait2392, 1 = toy).
+model muscle set (0 = gait2392, 1 = toy), failure spheres (−1 = the plant's default heel and toe
+spheres; otherwise a bit mask over the model's sphere order, 0 = none: only the CoM event).
 
 Episode result layout (R = 81): t_fail s, failed (0/1), j_fail, j_stability rad·s,
 mean_activation (70; nan without a window), final_posture (7, rad). The failure reasons
@@ -34,7 +35,7 @@ import numpy as np
 N_MUSCLES = 70
 N_JOINTS = 7
 EPISODE_P = 2 * N_JOINTS + 4 * N_MUSCLES
-EPISODE_H = 10
+EPISODE_H = 11
 EPISODE_R = 4 + N_MUSCLES + N_JOINTS
 TENDONS = ("compliant", "rigid")
 MUSCLE_SETS = ("gait2392", "toy")
@@ -64,8 +65,32 @@ def unpack_episode_rows(rows: np.ndarray) -> dict[str, np.ndarray]:
     return {n: rows[:, o[i]:o[i + 1]].copy() for i, n in enumerate(names)}
 
 
-def pack_episode_header(config: Any, muscle_set: str = "gait2392") -> np.ndarray:
-    """Pack an ``EpisodeConfig`` (plus the model's muscle set) into the (10,) header."""
+def sphere_mask(names: Any, sphere_names: Any = None) -> float:
+    """Header code of ``EpisodeConfig.failure_spheres``: −1 for None, else a bit mask over ``sphere_names``."""
+    if names is None:
+        return -1.0
+    names = tuple(names)
+    if not names:
+        return 0.0
+    if sphere_names is None:
+        raise ValueError("EpisodeConfig.failure_spheres names spheres: pass the model's sphere_names to pack it")
+    order = list(sphere_names)
+    unknown = [n for n in names if n not in order]
+    if unknown:
+        raise ValueError(f"EpisodeConfig.failure_spheres {unknown} are not spheres of the model ({order})")
+    return float(sum(1 << order.index(n) for n in set(names)))
+
+
+def mask_spheres(code: float, sphere_names: Any) -> tuple[str, ...] | None:
+    """Inverse of :func:`sphere_mask`."""
+    if code < 0:
+        return None
+    c = int(code)
+    return tuple(n for i, n in enumerate(sphere_names) if c >> i & 1)
+
+
+def pack_episode_header(config: Any, muscle_set: str = "gait2392", sphere_names: Any = None) -> np.ndarray:
+    """Pack an ``EpisodeConfig`` (plus the model's muscle set) into the (11,) header."""
     if config.tendon not in TENDONS:
         raise ValueError(f"EpisodeConfig.tendon must be one of {TENDONS}, got {config.tendon!r}")
     if muscle_set not in MUSCLE_SETS:
@@ -76,18 +101,23 @@ def pack_episode_header(config: Any, muscle_set: str = "gait2392") -> np.ndarray
     t1, t2 = (math.nan, math.nan) if w is None else (float(w[0]), float(w[1]))
     return np.array([config.duration, config.dt, config.control_period, config.tau_fb, config.tau_trans,
                      TENDONS.index(config.tendon), t1, t2, float(bool(config.stop_on_failure)),
-                     MUSCLE_SETS.index(muscle_set)], dtype=float)
+                     MUSCLE_SETS.index(muscle_set),
+                     sphere_mask(getattr(config, "failure_spheres", None), sphere_names)], dtype=float)
 
 
 def unpack_episode_header(header: np.ndarray) -> tuple[dict[str, Any], str]:
-    """Inverse of :func:`pack_episode_header`: EpisodeConfig keyword arguments and the muscle set."""
+    """Inverse of :func:`pack_episode_header`: EpisodeConfig keyword arguments and the muscle set.
+
+    The failure-sphere code comes back as ``kw['failure_spheres_code']`` (needs the model's sphere
+    names to become names, see :func:`mask_spheres`).
+    """
     h = np.asarray(header, dtype=float)
     if h.shape != (EPISODE_H,):
         raise ValueError(f"episode header has shape {h.shape}, expected ({EPISODE_H},)")
     window = None if math.isnan(h[6]) else (float(h[6]), float(h[7]))
     kw = dict(duration=float(h[0]), dt=float(h[1]), control_period=float(h[2]), tau_fb=float(h[3]),
               tau_trans=float(h[4]), tendon=TENDONS[int(h[5])], activation_window=window,
-              record_every=0, stop_on_failure=bool(h[8]))
+              record_every=0, stop_on_failure=bool(h[8]), failure_spheres_code=float(h[10]))
     return kw, MUSCLE_SETS[int(h[9])]
 
 
@@ -147,8 +177,10 @@ class EpisodeKernel:
     def __call__(self, header: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, list[str]]:
         from stance_controller.episode import EpisodeConfig, EpisodeSpec, run_episodes
         kw, muscle_set = unpack_episode_header(header)
+        model = self.model(muscle_set)
+        kw["failure_spheres"] = mask_spheres(kw.pop("failure_spheres_code"), model.spheres.names)
         spec = EpisodeSpec(**unpack_episode_rows(rows))
-        result = run_episodes(self.model(muscle_set), spec, EpisodeConfig(**kw), nthread=self.nthread)
+        result = run_episodes(model, spec, EpisodeConfig(**kw), nthread=self.nthread)
         return pack_episode_results(result), [str(r) for r in result.fail_reason]
 
 

@@ -96,6 +96,17 @@ class PostureAnalyzer:
         return T
 
     def analyse(self, q7: np.ndarray) -> StaticPosture:
+        """Static quantities of posture ``q7`` (7,) rad (OpenSim signs), both feet flat on z = 0.
+
+        Whole-body statics fix the ground reaction: ΣF_z = m·g, ΣF_x = 0 and CoP_x = CoM_x
+        (moment balance). The posture and search are symmetric, so each foot carries m·g/2 as a
+        vertical force at x = CoM_x. The joint torques are Ω = τ_red,j − (Jᵀ f)_red,j; the pelvis
+        rows of τ_red − (Jᵀ f)_red vanish by construction (``pelvis_residual`` checks it). When
+        CoM_x lies outside the span of the sphere contact points no f_z ≥ 0 can hold the body:
+        ``pelvis_residual`` then carries the distance outside (m) so that ``j_pos`` rejects it.
+        For display the foot load is split over the most posterior and most anterior contact
+        points by the lever rule (``contact_force``).
+        """
         import mujoco
         m, d, mdl = self.m, self.d, self.model
         qpos = mdl.set_posture(d, np.asarray(q7, float))
@@ -109,41 +120,33 @@ class PostureAnalyzer:
         points = centers.copy()
         points[:, 2] -= sp.radius
         ns = len(sp.names)
-        A = np.zeros((T.shape[1], 2 * ns))  # τ_red contribution per unit force (f_x, f_z)
-        jacp = np.zeros((3, m.nv))
-        for i in range(ns):
-            mujoco.mj_jac(m, d, jacp, None, points[i], int(sp.body_ids[i]))
-            JT = T.T @ jacp.T  # (10, 3)
-            A[:, 2 * i] = JT[:, 0]
-            A[:, 2 * i + 1] = JT[:, 2]
-        # Ω (joint rows 3:) = τ_red,j − A_j f ; pelvis rows 0:3 must vanish: A_p f = τ_red,p
-        Aj, bj = A[3:], tau_red[3:]
-        Ap, bp = A[:3], tau_red[:3]
-        free = np.ones(2 * ns, bool)
-        reg = np.tile([self.eps_x, self.eps], ns)
-        for _ in range(2 * ns + 1):
-            f = np.zeros(2 * ns)
-            idx = np.flatnonzero(free)
-            H = Aj[:, idx].T @ Aj[:, idx] + np.diag(reg[idx])
-            g = Aj[:, idx].T @ bj
-            C = Ap[:, idx]
-            K = np.block([[H, C.T], [C, np.zeros((3, 3))]])
-            sol = np.linalg.lstsq(K, np.concatenate([g, bp]), rcond=None)[0]
-            f[idx] = sol[:idx.size]
-            neg = [j for j in idx if j % 2 == 1 and f[j] < -1e-9]
-            if not neg:
-                break
-            free[neg] = False
-        forces = f.reshape(ns, 2)
-        omega = bj - Aj @ f
-        fz = forces[:, 1]
-        cop = float(np.sum(fz * points[:, 0]) / np.sum(fz)) if np.sum(fz) > 0 else math.nan
         mass = m.body_mass[1:]
+        weight = float(np.sum(mass) * np.linalg.norm(m.opt.gravity))
         com_x = float(np.sum(mass * d.xipos[1:, 0]) / np.sum(mass))
+        jacp = np.zeros((3, m.nv))
+        gen = np.zeros(T.shape[1])
+        forces = np.zeros((ns, 2))
+        outside = 0.0
+        for foot in mdl.foot_body_ids:
+            sel = np.flatnonzero(np.asarray(sp.body_ids) == foot)
+            xs = points[sel, 0]
+            lo, hi = int(sel[np.argmin(xs)]), int(sel[np.argmax(xs)])
+            x_lo, x_hi = float(points[lo, 0]), float(points[hi, 0])
+            outside = max(outside, x_lo - com_x, com_x - x_hi, 0.0)
+            p = np.array([com_x, float(np.mean(points[sel, 1])), float(np.mean(points[sel, 2]))])
+            mujoco.mj_jac(m, d, jacp, None, p, int(foot))
+            gen += T.T @ (jacp[2] * (0.5 * weight))
+            w_hi = float(np.clip((com_x - x_lo) / (x_hi - x_lo), 0.0, 1.0))
+            forces[lo, 1] += 0.5 * weight * (1.0 - w_hi)
+            forces[hi, 1] += 0.5 * weight * w_hi
+        rest = tau_red - gen
+        omega = rest[3:].copy()
+        residual = float(np.max(np.abs(rest[:3]))) + outside
+        fz = forces[:, 1]
+        cop = float(np.sum(fz * points[:, 0]) / np.sum(fz)) if outside == 0.0 else com_x
         bos = 0.5 * (float(np.min(centers[self.heel, 0] - sp.radius[self.heel]))
                      + float(np.max(centers[self.toe, 0] + sp.radius[self.toe])))
-        return StaticPosture(com_x, cop, bos, omega, forces, points[:, 0].copy(),
-                             float(np.max(np.abs(Ap @ f - bp))))
+        return StaticPosture(com_x, cop, bos, omega, forces, points[:, 0].copy(), residual)
 
 
 def full_posture(free: np.ndarray, knee: float = KNEE_OPENSIM) -> np.ndarray:
@@ -168,19 +171,24 @@ def opensim_to_paper_deg(q: np.ndarray) -> np.ndarray:
 
 
 def optimise_posture(model: Any, settings: CmaSettings | None = None, checkpoint_path: Any = None,
-                     resume: bool = False, progress: bool = True) -> tuple[np.ndarray, StaticPosture, CmaResult]:
+                     resume: bool = False, progress: bool = True, w_static: float = W_STATIC,
+                     w_omega: float = W_OMEGA) -> tuple[np.ndarray, StaticPosture, CmaResult]:
     """CMA-ES (pycma defaults + settings) from the paper's initial solution; returns q (7,) rad.
+
+    ``w_static`` (1/m²) and ``w_omega`` (1/(N·m)²) are Eq 6's weights (paper: 1e4 and 0.1).
 
     The search is symmetric (q2 = q5, q4 = q7, as the paper assumes): with both feet flat
     (pelvis tilt solved by ``set_posture`` for a level mean sole) an asymmetric hip/ankle pair
     would tilt one foot against the other.
     """
+    if not (w_static >= 0 and w_omega >= 0 and w_static + w_omega > 0):
+        raise ValueError(f"posture weights must be >= 0 and not both 0, got w_static={w_static}, w_omega={w_omega}")
     an = PostureAnalyzer(model)
     x0 = paper_to_opensim_deg([PAPER_INITIAL_DEG[k] for k in ("q1", "q2", "q4")])
     settings = settings or CmaSettings(popsize=10, sigma0=math.radians(2.0), max_iter=300, seed=1)
 
     def evaluate(X: np.ndarray) -> np.ndarray:
-        return np.array([an.analyse(full_posture(x)).j_pos() for x in X])
+        return np.array([an.analyse(full_posture(x)).j_pos(w_static, w_omega) for x in X])
 
     res = run_cma(evaluate, x0, settings, checkpoint_path, resume,
                   Progress("posture generation", settings.max_iter, enabled=progress))

@@ -4,8 +4,9 @@ Each grid point runs one episode with the Eq 12–14 gain pattern (``gains.pd_pa
 (P, D), flexors ×0.5, biarticular ×0.2), τ_fb = τ_trans = 0 (activation dynamics kept), initial
 activations 0 (the plant clamps them to its 0.01 floor), initial posture = objective posture. A
 run *stands* when no failure event fires for the whole duration; the events are the plant's:
-CoM height < 0.4 m ('com_low'), a heel or toe sphere with zero normal force ('<sphere>_off'),
-or a diverged state. u_ff = mean activation over the window (Eq 15, default 3–5 s), and the
+CoM height < 0.4 m ('com_low') or a diverged state (the paper's CoM criterion; the heel/toe
+unloading events of the gain design are off here: with activations starting at 0 the foot rocks
+onto its heel within milliseconds, whatever the gains). u_ff = mean activation over the window (Eq 15, default 3–5 s), and the
 final posture becomes the candidate's posture for the gain stage.
 
 ‖u_ff‖ is reported both ways: ``norm_sum_squares`` = Σ c_i² (the paper's definition) and
@@ -77,10 +78,15 @@ def make_uff_spec(points: np.ndarray, objective_posture: np.ndarray, groups: Seq
 
 
 def uff_config(duration: float = 60.0, window: tuple[float, float] = (3.0, 5.0), **kw: Any) -> Any:
-    """EpisodeConfig of the search: zero delays, activation window, stop on failure."""
+    """EpisodeConfig of the search: zero delays, activation window, stop on failure.
+
+    The paper's criterion is the CoM only ("stands if the CoM was higher than 0.4 m"), so the
+    heel/toe unloading events are off (``failure_spheres=()``) unless ``kw`` sets them.
+    """
     from stance_controller.episode import EpisodeConfig
-    return EpisodeConfig(duration=duration, tau_fb=0.0, tau_trans=0.0, activation_window=tuple(window),
-                         stop_on_failure=True, **kw)
+    kw.setdefault("failure_spheres", ())
+    kw.setdefault("stop_on_failure", True)
+    return EpisodeConfig(duration=duration, tau_fb=0.0, tau_trans=0.0, activation_window=tuple(window), **kw)
 
 
 def run_uff_search(points: np.ndarray, objective_posture: np.ndarray, groups: Sequence[str],

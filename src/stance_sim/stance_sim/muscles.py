@@ -14,6 +14,11 @@ with the equilibrium solved for l_M,n by vectorised Newton (warm start from the 
 above tolerance). The fibre is clamped at l_Mmin = max(0.4441·l_o, h / sin φ_max). The update is
 unconditionally stable (no step limit from the stiff tendon–fibre mode).
 Rigid tendon: l_T ≡ l_s, l_M = sqrt(h² + (L − l_s)²), v_M = L̇·cos φ (closed form, no state).
+
+Backends: the compliant :meth:`MillardMuscles.step` runs a compiled kernel
+(:func:`stance_sim.kernels.muscle_step_compliant`, same arithmetic and iteration policy) when
+``backend='numba'`` (default when numba imports; ``STANCE_BACKEND`` overrides); ``'numpy'`` is the
+reference implementation below. Equilibration and the rigid tendon always use numpy.
 """
 from __future__ import annotations
 
@@ -22,7 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import curves
+from . import curves, kernels
 from .errors import ModelError
 
 __all__ = ["MuscleParams", "MillardMuscles", "PHI_MAX", "A_FORCE_MIN"]
@@ -120,7 +125,7 @@ class MillardMuscles:
 
     def __init__(self, params: MuscleParams, n_sims: int = 1, dt: float = 0.0005,
                  tendon: str = "compliant", tol: float = 1e-8, newton_iters: int = 3,
-                 max_extra_iters: int = 60):
+                 max_extra_iters: int = 60, backend: str | None = None):
         if not isinstance(params, MuscleParams):
             raise ModelError(f"params must be a MuscleParams, got {type(params).__name__}")
         if tendon not in ("compliant", "rigid"):
@@ -162,6 +167,11 @@ class MillardMuscles:
         self.tendon_force = np.zeros(shape)
         self.pennation = np.broadcast_to(p.alpha_o, shape).copy()
         self.n_extra_last = 0   #: entries that needed iterations beyond the fixed ones (last step)
+        self.backend = kernels.select_backend(backend)   #: 'numba' (compiled step) or 'numpy'
+        # kernel inputs: stacked curve tables and per-muscle constants (kernels.MUSCLE_CONST_ROWS)
+        self._tab, self._tab_par = kernels.muscle_tables(self._fT, self._fPE, self._fL, self._fV)
+        self._const = np.ascontiguousarray(np.stack(
+            [self._F0, self._inv_lo, self._inv_ls, self._h2, self._h, self._lmin, self._kv]))
 
     # ----------------------------------------------------------------------------------------
     def _check(self, name: str, arr) -> np.ndarray:
@@ -296,6 +306,8 @@ class MillardMuscles:
         shape). Rigid: closed form using L and L̇. Updates the state arrays in place.
         """
         L = self._check("L", L)
+        if self.tendon == "compliant" and self.backend == "numba":
+            return self._step_kernel(L, a)
         ac = self._activation(a)
         if self.tendon == "rigid":
             self._rigid(L, self._check("Ldot", Ldot), ac)
@@ -309,6 +321,21 @@ class MillardMuscles:
         self.fiber_length = x
         np.multiply(x - xp, 1.0 / self.dt, out=self.fiber_velocity)
         self._finish(x, L)
+        return self.tendon_force
+
+    def _step_kernel(self, L, a) -> np.ndarray:
+        """Compliant step through the compiled kernel (same state updates as the numpy path)."""
+        ro = kernels.readonly
+        xp = np.ascontiguousarray(self.fiber_length)
+        x = np.empty(L.shape)
+        self.n_extra_last = int(kernels.muscle_step_compliant(
+            ro(L), ro(self._check("a", a)), ro(xp), ro(self.fiber_length_prev), self._const,
+            self._tab, self._tab_par, self._beta, 1.0 / self.dt, A_FORCE_MIN, self.tol,
+            self.newton_iters, self.max_extra_iters,
+            x, self.tendon_force, self.fiber_velocity, self.pennation))
+        np.arctan2(self._h, self.pennation, out=self.pennation)   # the kernel left s = l_M·cos φ
+        self.fiber_length_prev = xp
+        self.fiber_length = x
         return self.tendon_force
 
     # ----------------------------------------------------------------------------------------

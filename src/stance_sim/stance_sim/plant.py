@@ -13,6 +13,11 @@ Order of operations inside one physics step of ``dt`` (the design note's §2.8 o
   4. write ctrl and xfrc_applied, MuJoCo advances t_n → t_{n+1};
   5. activation a_n → a_{n+1} with the excitation held over the control tick.
 
+Backends: ``backend='numba'`` (default when numba imports; ``STANCE_BACKEND`` overrides) runs
+steps 2, 3 and 5 as compiled kernels (:mod:`stance_sim.kernels`), with the foot wrenches computed
+together with the sphere forces from the same state (the state does not change before step 4);
+``'numpy'`` is the reference. Same physics, same order; the two agree to round-off.
+
 World frame: x anterior, y left, z up; ground plane z = 0. SI units.
 """
 from __future__ import annotations
@@ -23,8 +28,9 @@ import mujoco
 import mujoco.batch
 import numpy as np
 
-from .activation import activation_step
-from .contact import ContactParams, contact_geometry, foot_wrenches, sphere_forces
+from . import kernels
+from .activation import activation_step, activation_step_rows
+from .contact import ContactParams, PlantContact, contact_geometry, foot_wrenches, sphere_forces
 from .errors import ModelError
 from .model import JOINT_NAMES, StanceModel
 from .muscles import MillardMuscles, MuscleParams
@@ -34,6 +40,25 @@ from .timing import ticks
 COM_FAIL_HEIGHT = 0.4
 #: Joint speeds above this (rad/s) or non-finite states end an episode as 'diverged'.
 DIVERGED_SPEED = 200.0
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a × b over the last axis (3): np.cross's arithmetic without its axis handling overhead."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    ax, ay, az = a[..., 0], a[..., 1], a[..., 2]
+    bx, by, bz = b[..., 0], b[..., 1], b[..., 2]
+    np.subtract(ay * bz, az * by, out=out[..., 0])
+    np.subtract(az * bx, ax * bz, out=out[..., 1])
+    np.subtract(ax * by, ay * bx, out=out[..., 2])
+    return out
+
+
+def _as_index(ids: np.ndarray) -> slice | np.ndarray:
+    """A contiguous ascending id range as a slice (views instead of fancy-index copies), else ids."""
+    ids = np.asarray(ids)
+    if ids.size and np.array_equal(ids, np.arange(ids[0], ids[0] + ids.size)):
+        return slice(int(ids[0]), int(ids[0]) + ids.size)
+    return ids
 
 
 @dataclass
@@ -85,6 +110,9 @@ class Plant:
         nthread: MuJoCo batch threads (None → min(n_sims, 2); 0 → all CPUs).
         failure_spheres: names of the contact spheres whose zero normal force is a failure event
             (paper: heel or toe); None → every sphere whose name contains 'heel' or 'toe'.
+        muscle_params: muscle parameters (None → the model card's).
+        backend: 'numba' (compiled kernels) or 'numpy' (reference); None → ``STANCE_BACKEND`` or
+            numba when importable.
     """
 
     def __init__(
@@ -98,6 +126,7 @@ class Plant:
         nthread: int | None = None,
         failure_spheres: tuple[str, ...] | None = None,
         muscle_params: MuscleParams | None = None,
+        backend: str | None = None,
     ) -> None:
         if n_sims < 1:
             raise ValueError(f"n_sims must be >= 1, got {n_sims}")
@@ -111,6 +140,7 @@ class Plant:
         if self.substeps < 1:
             raise ValueError("control_period must be at least one physics step")
         self.contact = contact or ContactParams()
+        self.backend = kernels.select_backend(backend)
         mjm = mujoco.MjModel.from_xml_path(str(model.xml_path))
         mjm.opt.timestep = self.dt
         self.mj_model = mjm
@@ -130,7 +160,9 @@ class Plant:
             raise ModelError(f"model {model.xml_path} lacks tendon/actuator for muscles {missing[:5]}")
         params = muscle_params if muscle_params is not None else MuscleParams.from_arrays(
             **model.params, names=model.muscle_names)
-        self.muscles = MillardMuscles(params, self.n_sims, self.dt, tendon=tendon)
+        self.muscles = MillardMuscles(params, self.n_sims, self.dt, tendon=tendon, backend=self.backend)
+        self._tendon_cols = _as_index(self._tendon_ids)      # slice when the ids are 0..69
+        self._actuator_cols = _as_index(self._actuator_ids)
         self.vmax_mps = np.asarray(params.vmax) * np.asarray(params.l_o)
 
         sp = model.spheres
@@ -138,6 +170,7 @@ class Plant:
         self._sphere_body_ids = np.asarray(sp.body_ids)
         self._sphere_radius = np.asarray(sp.radius, dtype=float)
         self._sphere_foot = np.array([0 if b == model.foot_body_ids[0] else 1 for b in sp.body_ids])  # 0 right, 1 left
+        self._foot_spheres = [np.flatnonzero(self._sphere_foot == f) for f in (0, 1)]
         self.sphere_names = tuple(sp.names)
         self._foot_body_ids = np.asarray(model.foot_body_ids)
         self._root_of_sphere = mjm.body_rootid[self._sphere_body_ids]
@@ -148,6 +181,11 @@ class Plant:
         if unknown:
             raise ValueError(f"failure_spheres {sorted(unknown)} are not contact spheres of the model ({self.sphere_names})")
         self._fail_sphere_idx = np.array([self.sphere_names.index(n) for n in names], dtype=int)
+        self._fail_labels = [self.sphere_names[k].replace("sphere_", "") + "_off" for k in self._fail_sphere_idx]
+        self._plant_contact = PlantContact(self._sphere_site_ids, self._sphere_body_ids, self._root_of_sphere,
+                                           self._sphere_radius, self._sphere_foot, self._foot_body_ids,
+                                           self.contact, backend=self.backend)
+        self._foot_wrench: np.ndarray | None = None   # (B,2,6), numba backend: from _compute_contact
 
         self._q_adr = np.asarray(model.joint_qpos_adr)
         self._v_adr = np.asarray(model.joint_dof_adr)
@@ -271,8 +309,12 @@ class Plant:
                 self.batch.step(stage=mujoco.mjtStage.mjSTAGE_VEL)
             else:
                 self.batch.step(ids=ids, stage=mujoco.mjtStage.mjSTAGE_VEL)
-            new_act = activation_step(self.activation, self._excitation, self.dt)
-            self.activation = np.where(running[:, None], new_act, self.activation)
+            if self.backend == "numba":
+                self.activation = activation_step_rows(self.activation, self._excitation, self.dt,
+                                                       running, backend="numba")
+            else:
+                new_act = activation_step(self.activation, self._excitation, self.dt, backend="numpy")
+                self.activation = np.where(running[:, None], new_act, self.activation)
             self._update_muscles()
             self._compute_contact()
             self._check_diverged(ids)
@@ -286,15 +328,22 @@ class Plant:
     # ------------------------------------------------------------------ internals
     def _update_muscles(self) -> None:
         """Fibre update (backward Euler over the last step) at the current L^MT and activation."""
-        L = self._ten_length[:, self._tendon_ids]
-        Ldot = self._ten_velocity[:, self._tendon_ids]
+        L = self._ten_length[:, self._tendon_cols]
+        Ldot = self._ten_velocity[:, self._tendon_cols]
         self.muscles.step(L, Ldot, self.activation)
 
     def _apply_forces(self) -> None:
         """Write the muscle and contact forces of the current state for the next MuJoCo step."""
-        self._ctrl[:, self._actuator_ids] = -self.muscles.tendon_force
-        com = self._xipos[:, self._foot_body_ids, :]  # (B,2,3) foot body CoM
-        wrench = foot_wrenches(self._sphere_force, self._sphere_point, com, self._sphere_foot)
+        if isinstance(self._actuator_cols, slice):
+            np.negative(self.muscles.tendon_force, out=self._ctrl[:, self._actuator_cols])
+        else:
+            self._ctrl[:, self._actuator_cols] = -self.muscles.tendon_force
+        if self._foot_wrench is not None:
+            wrench = self._foot_wrench    # same state: computed with the sphere forces
+        else:
+            com = self._xipos[:, self._foot_body_ids, :]  # (B,2,3) foot body CoM
+            wrench = foot_wrenches(self._sphere_force, self._sphere_point, com, self._sphere_foot,
+                                   backend="numpy")
         xfrc = self._xfrc
         xfrc[:] = 0.0
         xfrc[:, self._foot_body_ids, :] = wrench
@@ -303,38 +352,47 @@ class Plant:
         """World-frame velocity (B,S,3) of points (B,S,3) fixed to bodies (S,)."""
         cvel = self._cvel[:, body_ids, :]  # (B,S,6) [angular, linear] at the root subtree CoM
         root_com = self._subtree_com[:, self._body_root[body_ids], :]
-        return cvel[..., 3:] + np.cross(cvel[..., :3], points - root_com)
+        return cvel[..., 3:] + _cross(cvel[..., :3], points - root_com)
 
     def _compute_contact(self) -> None:
+        if self.backend == "numba":
+            self._sphere_force, self._sphere_point, self._foot_wrench = self._plant_contact(
+                self._site_xpos, self._cvel, self._subtree_com, self._xipos)
+            return
         centers = self._site_xpos[:, self._sphere_site_ids, :]
         _, point = contact_geometry(centers, self._sphere_radius)
         vel = self._point_velocity(self._sphere_body_ids, point)
-        force, point = sphere_forces(centers, vel, self._sphere_radius, self.contact)
+        force, point = sphere_forces(centers, vel, self._sphere_radius, self.contact, backend="numpy")
         self._sphere_force = force
         self._sphere_point = point
 
     def _check_diverged(self, ids: np.ndarray) -> None:
         if ids.size == 0:
             return
-        q = self._qpos[ids]
-        v = self._qvel[ids]
+        every = ids.size == self.n_sims
+        q = self._qpos if every else self._qpos[ids]
+        v = self._qvel if every else self._qvel[ids]
+        tf = self.muscles.tendon_force if every else self.muscles.tendon_force[ids]
         bad = ~(np.isfinite(q).all(axis=1) & np.isfinite(v).all(axis=1))
         bad |= np.abs(v).max(axis=1) > DIVERGED_SPEED
-        bad |= ~np.isfinite(self.muscles.tendon_force[ids]).all(axis=1)
-        for k, i in enumerate(ids):
-            if bad[k] or self.batch.error(int(i)):
-                self._fail(int(i), self.time, "diverged")
+        bad |= ~np.isfinite(tf).all(axis=1)
+        status = getattr(self.batch, "status", None)   # (nsim,) live, nonzero: MuJoCo raised in the last call
+        if status is not None:
+            bad |= np.asarray(status)[ids] != 0
+        else:
+            bad |= np.array([bool(self.batch.error(i)) for i in ids.tolist()], dtype=bool)
+        for i in ids[bad].tolist():
+            self._fail(i, self.time, "diverged")
 
     def _check_failures(self, t: float) -> None:
-        com_z = self._subtree_com[:, 0, 2]
-        fz = self._sphere_force[:, self._fail_sphere_idx, 2]
-        for i in np.flatnonzero(~self.failed):
-            if com_z[i] < COM_FAIL_HEIGHT:
-                self._fail(int(i), t, "com_low")
-                continue
-            off = np.flatnonzero(fz[i] <= 0.0)
-            if off.size:
-                self._fail(int(i), t, self.sphere_names[self._fail_sphere_idx[off[0]]].replace("sphere_", "") + "_off")
+        com_low = self._subtree_com[:, 0, 2] < COM_FAIL_HEIGHT
+        off = self._sphere_force[:, self._fail_sphere_idx, 2] <= 0.0   # (B, n_fail_spheres)
+        new = ~self.failed & (com_low | off.any(axis=1))
+        for i in np.flatnonzero(new).tolist():   # only the simulations failing at this tick
+            if com_low[i]:
+                self._fail(i, t, "com_low")
+            else:
+                self._fail(i, t, self._fail_labels[int(np.argmax(off[i]))])
 
     def _fail(self, i: int, t: float, reason: str) -> None:
         if self.failed[i]:
@@ -354,10 +412,10 @@ class Plant:
         B = self.n_sims
         force, point = self._sphere_force, self._sphere_point
         grf = np.zeros((B, 2, 6))
-        for foot in (0, 1):
-            sel = self._sphere_foot == foot
+        torque = _cross(point, force)
+        for foot, sel in enumerate(self._foot_spheres):
             grf[:, foot, :3] = force[:, sel, :].sum(axis=1)
-            grf[:, foot, 3:] = np.cross(point[:, sel, :], force[:, sel, :]).sum(axis=1)
+            grf[:, foot, 3:] = torque[:, sel, :].sum(axis=1)
         total = grf.sum(axis=1)
         fz = total[:, 2]
         with np.errstate(invalid="ignore", divide="ignore"):

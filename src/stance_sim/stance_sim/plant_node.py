@@ -279,7 +279,7 @@ class PlantNode(Node):
         """Publish s_0 (and /clock 0) once a controller listens: the controller answers it with
         the pre-filled excitations for the first loop-delay interval."""
         self.state = RUNNING
-        self._wall0 = time.monotonic()
+        self._wall0 = self._last_s0 = time.monotonic()
         self._wait_since = None
         self._publish_tick(self._sensing, 0)
         self._publish_status()
@@ -295,9 +295,7 @@ class PlantNode(Node):
         if self._settings["exit_on_end"]:
             import json
 
-            print("STANCE_RESULT " + json.dumps(
-                {"episode": self.episode, "reason": reason, "level": "ERROR" if reason else "OK",
-                 **{k: v for k, v in self.status_values().items() if k != "state"}}), flush=True)
+            print("STANCE_RESULT " + json.dumps(self.result()), flush=True)
         self.get_logger().info(f"episode {self.episode} ended at t = {self._k * self._per_ns * 1e-9:.3f} s: "
                                f"{reason or 'completed'}")
 
@@ -348,8 +346,11 @@ class PlantNode(Node):
                            f"{self._per_ns} ns tick grid; ignored")
             return
         try:  # validate every message, so a broken controller is reported at once
-            u = rc.reorder_by_name(msg.name, rc.as_numpy(msg.position), self._muscle_index,
-                                   "excitation")
+            if msg.name == self.muscle_names and len(msg.position) == len(self.muscle_names):
+                u = rc.as_numpy(msg.position)  # the model's order: the common case
+            else:
+                u = rc.reorder_by_name(msg.name, rc.as_numpy(msg.position), self._muscle_index,
+                                       "excitation")
             if not np.isfinite(u).all():
                 raise ValueError("excitation: position contains NaN or inf")
         except ValueError as exc:
@@ -381,6 +382,13 @@ class PlantNode(Node):
         if self.state != RUNNING:
             return
         self._pump()
+        if (self.state == RUNNING and self._k == 0 and self._wait_since is not None
+                and time.monotonic() - self._last_s0 > 0.25):
+            # DDS matching is asymmetric: a controller whose reader matched late missed s_0 (or
+            # the plant's reader missed its first excitations). Repeat s_0 until tick 0 is served;
+            # a controller answers each s_0 with the same pre-filled excitations.
+            self._last_s0 = time.monotonic()
+            self._pub_muscle.publish(self._m_muscle)
         if (self.state == RUNNING and self._wait_since is not None
                 and time.monotonic() - self._wait_since > self._settings["excitation_timeout"]):
             self.get_logger().error(
@@ -470,6 +478,15 @@ class PlantNode(Node):
         return {"state": self.state, "episode": str(self.episode), "time": repr(t),
                 "tick": str(self._k), "t_fail": repr(self._t_fail),
                 "j_stability": repr(self._j_stab), "rejected": str(self.rejected)}
+
+    def result(self) -> dict:
+        """The episode outcome: episode, reason ('' = stood / completed), level, time (s),
+        tick, t_fail (s, NaN when the episode ended without a failure time), j_stability (rad·s)."""
+        return {"episode": self.episode, "reason": self.end_reason,
+                "level": "ERROR" if self.end_reason else "OK",
+                "time": float(self._sensing.t[0]) if self._sensing is not None else 0.0,
+                "tick": self._k, "t_fail": self._t_fail, "j_stability": self._j_stab,
+                "rejected": self.rejected}
 
     def _publish_status(self) -> None:
         msg = DiagnosticStatus(name="stance/plant", hardware_id="stance_plant")

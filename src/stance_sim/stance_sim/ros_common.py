@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import array
 import os
+import signal
 import sys
 from typing import Callable, Iterable, Sequence
 
@@ -196,23 +197,34 @@ def executor_kind_from_env() -> str:
 
 def run_main(make_node: Callable[[], object], args: list[str] | None = None,
              until: Callable[[object], bool] | None = None) -> int:
-    """Console entry point body: init, build the node, spin until SIGINT/SIGTERM (rclpy's signal
-    handlers shut the context down) or until ``until(node)`` is true, then destroy the node and
-    shut down cleanly. Bad parameters (ValueError/StanceError) exit with code 2 and one line."""
+    """Console entry point body: init, build the node, spin until SIGINT/SIGTERM or until
+    ``until(node)`` is true, then destroy the node and shut down cleanly.
+
+    rclpy's own signal handlers are replaced by ones that only set a flag, checked between
+    executor turns (≤ 0.1 s), so a signal never invalidates the context in the middle of a
+    callback. Bad parameters (ValueError/StanceError) exit with code 2 and one line."""
     ensure_localhost_discovery()
-    from rclpy.executors import ExternalShutdownException
-    rclpy.init(args=args if args is not None else sys.argv)
+    from rclpy.signals import SignalHandlerOptions
+
+    rclpy.init(args=args if args is not None else sys.argv,
+               signal_handler_options=SignalHandlerOptions.NO)
+    stop = {"signal": None}
+
+    def _on_signal(signum, _frame):
+        stop["signal"] = signum
+
+    previous = {sig: signal.signal(sig, _on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
     node = None
     executor = make_executor(kind=executor_kind_from_env())
     code = 0
     try:
         node = make_node()
         executor.add_node(node)
-        while rclpy.ok():
+        while rclpy.ok() and stop["signal"] is None:
             executor.spin_once(timeout_sec=0.1)
             if until is not None and until(node):
                 break
-    except (KeyboardInterrupt, ExternalShutdownException):
+    except KeyboardInterrupt:
         pass
     except Exception as exc:
         if _is_user_error(exc):
@@ -231,6 +243,8 @@ def run_main(make_node: Callable[[], object], args: list[str] | None = None,
             except Exception:
                 pass
         rclpy.try_shutdown()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
     return code
 
 

@@ -1,0 +1,71 @@
+"""Plant vs OpenSim (key acceptance of the plant dynamics): a 0.5 s forward simulation from the
+standing posture with the same constant excitations, run by our plant (MuJoCo, dt 0.5 ms) and by
+OpenSim 4.6 on the same sagittal model (``stance_sim.osim_oracle``), agrees within 1° in every
+joint angle (lumbar, hips, knees, ankles) and in the pelvis tilt.
+
+Skips without opensim or the shared reference models. OpenSim integrates 0.5 s in well under a
+minute (RungeKuttaMerson, accuracy 1e-5).
+"""
+from __future__ import annotations
+
+import importlib.util
+import pathlib
+
+import numpy as np
+import pytest
+
+from stance_sim import osim_oracle as O
+from stance_sim.model import load_model
+
+BENCH = pathlib.Path(__file__).resolve().parents[1] / "bench" / "plant_vs_opensim.py"
+
+
+def _hold_levels() -> dict[str, float]:
+    spec = importlib.util.spec_from_file_location("plant_vs_opensim", BENCH)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod.HOLD_LEVELS
+
+
+@pytest.fixture(scope="module")
+def comparison(osim_paths, osim):
+    osim.Logger.setLevelString("error")
+    model = load_model()
+    u = O.group_excitation(model, _hold_levels())
+    return O.compare(osim_paths[0], model, model.posture_vector(), u, duration=0.5, accuracy=1e-5)
+
+
+@pytest.mark.slow
+def test_joint_angles_within_1deg_of_opensim(comparison):
+    err = comparison["max_abs_deg"]
+    bad = {k: round(v, 3) for k, v in err.items() if not v < 1.0}
+    assert not bad, f"plant vs OpenSim max |Δ angle| over 0.5 s exceeds 1°: {bad} (all: {err})"
+
+
+@pytest.mark.slow
+def test_comparison_is_not_trivial(comparison):
+    """The excitations must make the body move (else agreement would be vacuous), yet stay in the
+    range where the knee coupling fit holds (knee −25°…+10°)."""
+    q = comparison["plant"]["q"]
+    excursion = np.degrees(np.ptp(q, axis=0))
+    assert excursion.max() > 2.0, f"joint excursions {excursion.round(2)} °: the body barely moves"
+    knees = np.degrees(q[:, [2, 5]])
+    assert knees.min() > -25.0 and knees.max() < 10.0, f"knee left the coupling fit range: {knees.min():.1f}…{knees.max():.1f}°"
+    assert comparison["opensim"]["t"][-1] == pytest.approx(0.5)
+
+
+def test_locks_survive_rebuild(osim_paths, osim):
+    """Locked coordinates are model defaults: a second initSystem keeps them locked at 0 (the
+    state-level lock used before was lost on rebuild, which freed the platform and the toes)."""
+    osim.Logger.setLevelString("error")
+    model = load_model()
+    m = O.build_model(osim_paths[0], model)
+    O.add_constant_controller(m, np.full(70, 0.05), model.muscle_names)
+    s = O.init_state(m, {"pelvis_ty": 0.96}, np.full(70, 0.05), model.muscle_names)
+    s2 = m.initSystem()
+    cs = m.getCoordinateSet()
+    for i in range(cs.getSize()):
+        c = cs.get(i)
+        assert c.getLocked(s2) == (c.getName() not in O.FREE_COORDS), c.getName()
+    assert m.getControllerSet().getSize() == 1  # the Toy file's reflex controller is gone
+    assert s.getNMultipliers() == s2.getNMultipliers()
