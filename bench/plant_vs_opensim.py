@@ -23,9 +23,15 @@ REPO = pathlib.Path(__file__).resolve().parents[1]
 #: Constant excitation per muscle group that keeps our plant near the standing posture for 0.5 s
 #: (found by a CMA-ES search on the plant, B = 20; every level ≥ 0.01).
 HOLD_LEVELS = {
-    "lumbar_ext": 0.10, "lumbar_flex": 0.06, "hip_ext": 0.14, "hip_flex": 0.18,
-    "knee_ext": 0.04, "knee_flex": 0.16, "biarticular": 0.15, "ankle_ext": 0.02,
-    "ankle_flex": 0.09,
+    "lumbar_ext": 0.53,
+    "lumbar_flex": 0.44,
+    "hip_ext": 0.14,
+    "hip_flex": 0.02,
+    "knee_ext": 0.54,
+    "knee_flex": 0.33,
+    "biarticular": 0.56,
+    "ankle_ext": 0.02,
+    "ankle_flex": 0.74,
 }
 
 

@@ -63,88 +63,88 @@ mass:
 couplings:
 - slide: mp_rect_fem_r-P3_x
   joint: knee_angle_r
-  polycoef: [-5.24892685087e-05, 0.0563990741089, 0.0556321655209, 0.00617613505327, -0.0130084975657]
+  polycoef: [-1.84305308511e-06, 0.0551483219967, 0.0489061591797, 0.0597408312744, 0.150619151576]
   offset: 0.0617576
   fit_range_deg: [-25.0, 10.0]
-  max_error_m: 0.000115
-  max_slope_error_m_per_rad: 0.00311
+  max_error_m: 0.000839
+  max_slope_error_m_per_rad: 0.0217
 - slide: mp_rect_fem_r-P3_y
   joint: knee_angle_r
-  polycoef: [3.1123555685e-05, -0.0162155789728, -0.0519072123366, -0.10346297048, -0.0880816049492]
+  polycoef: [7.02119116569e-06, -0.0155701975372, -0.0485192195461, -0.130604631795, -0.171981418438]
   offset: 0.020984
   fit_range_deg: [-25.0, 10.0]
-  max_error_m: 5.46e-05
-  max_slope_error_m_per_rad: 0.00164
+  max_error_m: 0.000469
+  max_slope_error_m_per_rad: 0.0117
 - slide: mp_vas_int_r-P4_x
   joint: knee_angle_r
-  polycoef: [-5.87451387396e-05, 0.0617392027108, 0.069009767757, 0.0229597025931, -0.00506421845245]
+  polycoef: [-9.31617746169e-06, 0.0605783705059, 0.0624124224065, 0.0728716163055, 0.151564564271]
   offset: 0.0554632
   fit_range_deg: [-25.0, 10.0]
-  max_error_m: 0.000108
-  max_slope_error_m_per_rad: 0.00332
+  max_error_m: 0.00087
+  max_slope_error_m_per_rad: 0.0214
 - slide: mp_vas_int_r-P4_y
   joint: knee_angle_r
-  polycoef: [2.86991701934e-05, -0.00851831082846, -0.0431772139777, -0.108563597606, -0.101324989454]
+  polycoef: [2.27130052456e-06, -0.00775952969071, -0.0394709280639, -0.140284333497, -0.196200807509]
   offset: 0.0252923
   fit_range_deg: [-25.0, 10.0]
-  max_error_m: 6.34e-05
-  max_slope_error_m_per_rad: 0.00194
+  max_error_m: 0.000482
+  max_slope_error_m_per_rad: 0.0129
 - slide: mp_rect_fem_l-P3_x
   joint: knee_angle_l
-  polycoef: [-5.24892685087e-05, 0.0563990741089, 0.0556321655209, 0.00617613505327, -0.0130084975657]
+  polycoef: [-1.84305308511e-06, 0.0551483219967, 0.0489061591797, 0.0597408312744, 0.150619151576]
   offset: 0.0617576
   fit_range_deg: [-25.0, 10.0]
-  max_error_m: 0.000115
-  max_slope_error_m_per_rad: 0.00311
+  max_error_m: 0.000839
+  max_slope_error_m_per_rad: 0.0217
 - slide: mp_rect_fem_l-P3_y
   joint: knee_angle_l
-  polycoef: [3.1123555685e-05, -0.0162155789728, -0.0519072123366, -0.10346297048, -0.0880816049492]
+  polycoef: [7.02119116569e-06, -0.0155701975372, -0.0485192195461, -0.130604631795, -0.171981418438]
   offset: 0.020984
   fit_range_deg: [-25.0, 10.0]
-  max_error_m: 5.46e-05
-  max_slope_error_m_per_rad: 0.00164
+  max_error_m: 0.000469
+  max_slope_error_m_per_rad: 0.0117
 - slide: mp_vas_int_l-P4_x
   joint: knee_angle_l
-  polycoef: [-5.87451387396e-05, 0.0617392027108, 0.069009767757, 0.0229597025931, -0.00506421845245]
+  polycoef: [-9.31617746169e-06, 0.0605783705059, 0.0624124224065, 0.0728716163055, 0.151564564271]
   offset: 0.0554632
   fit_range_deg: [-25.0, 10.0]
-  max_error_m: 0.000108
-  max_slope_error_m_per_rad: 0.00332
+  max_error_m: 0.00087
+  max_slope_error_m_per_rad: 0.0214
 - slide: mp_vas_int_l-P4_y
   joint: knee_angle_l
-  polycoef: [2.86991701934e-05, -0.00851831082846, -0.0431772139777, -0.108563597606, -0.101324989454]
+  polycoef: [2.27130052456e-06, -0.00775952969071, -0.0394709280639, -0.140284333497, -0.196200807509]
   offset: 0.0252923
   fit_range_deg: [-25.0, 10.0]
-  max_error_m: 6.34e-05
-  max_slope_error_m_per_rad: 0.00194
+  max_error_m: 0.000482
+  max_slope_error_m_per_rad: 0.0129
 - slide: knee_tx_r
   joint: knee_angle_r
-  polycoef: [-1.12372921182e-05, -0.00558046207632, 0.0139047558166, -0.0139421224787, -0.0492224150587]
+  polycoef: [-2.15159636777e-06, -0.00563223561639, 0.0127550586914, -0.011024843388, -0.0318475460284]
   offset: -0.00449985651754
   fit_range_deg: [-25.0, 10.0]
-  max_error_m: 1.49e-05
-  max_slope_error_m_per_rad: 0.000683
+  max_error_m: 0.0002
+  max_slope_error_m_per_rad: 0.00247
 - slide: knee_ty_r
   joint: knee_angle_r
-  polycoef: [-1.50839793108e-06, 0.00396922065679, -0.00262703219208, -0.000591262737005, -0.00661644051378]
+  polycoef: [-2.90522995301e-07, 0.00396260375495, -0.00278151845035, -0.000210818989788, -0.004298852233]
   offset: -0.395820696448
   fit_range_deg: [-25.0, 10.0]
-  max_error_m: 2.02e-06
-  max_slope_error_m_per_rad: 9.81e-05
+  max_error_m: 2.7e-05
+  max_slope_error_m_per_rad: 0.000328
 - slide: knee_tx_l
   joint: knee_angle_l
-  polycoef: [-1.12372921182e-05, -0.00558046207632, 0.0139047558166, -0.0139421224787, -0.0492224150587]
+  polycoef: [-2.15159636777e-06, -0.00563223561639, 0.0127550586914, -0.011024843388, -0.0318475460284]
   offset: -0.00449985651754
   fit_range_deg: [-25.0, 10.0]
-  max_error_m: 1.49e-05
-  max_slope_error_m_per_rad: 0.000683
+  max_error_m: 0.0002
+  max_slope_error_m_per_rad: 0.00247
 - slide: knee_ty_l
   joint: knee_angle_l
-  polycoef: [-1.50839793108e-06, 0.00396922065679, -0.00262703219208, -0.000591262737005, -0.00661644051378]
+  polycoef: [-2.90522995301e-07, 0.00396260375495, -0.00278151845035, -0.000210818989788, -0.004298852233]
   offset: -0.395820696448
   fit_range_deg: [-25.0, 10.0]
-  max_error_m: 2.02e-06
-  max_slope_error_m_per_rad: 9.81e-05
+  max_error_m: 2.7e-05
+  max_slope_error_m_per_rad: 0.000328
 equality:
   solref: [0.001, 1.0]
   solimp: [0.9999, 0.9999, 0.001, 0.5, 2.0]

@@ -267,3 +267,23 @@ def test_plant_trajectory_numba_matches_numpy_and_is_deterministic():
             assert np.array_equal(getattr(g, name), getattr(g2, name), equal_nan=True), name
         moved = max(moved, np.abs(r.q - ref[0].q).max())
     assert moved > 1e-3, "the trajectory does not move: the comparison would be vacuous"
+
+
+@needs_numba
+def test_diverged_rows_kernel_matches_numpy_rule():
+    rng = np.random.default_rng(9)
+    B = 12
+    qpos = rng.normal(0, 1, (B, 22))[:, ::2]          # strided like MuJoCo's bound rows
+    qvel = rng.normal(0, 50, (B, 10))
+    tf = rng.uniform(0, 1000, (B, 70))
+    qpos[1, 3] = np.nan
+    qvel[2, 0] = np.inf
+    qvel[3, 5] = -250.0
+    tf[4, 60] = np.nan
+    ids = np.array([0, 1, 2, 3, 4, 5, 7, 11])
+    ref = ~(np.isfinite(qpos[ids]).all(axis=1) & np.isfinite(qvel[ids]).all(axis=1))
+    ref |= np.abs(qvel[ids]).max(axis=1) > 200.0
+    ref |= ~np.isfinite(tf[ids]).all(axis=1)
+    out = np.empty(ids.size, dtype=bool)
+    kernels.diverged_rows(qpos, qvel, tf, ids, 200.0, out)
+    assert np.array_equal(out, ref) and out[1:5].all() and not out[0]

@@ -63,3 +63,26 @@ def test_kernel_applies_failure_spheres_from_header():
         res[fs] = EpisodeEvaluator(DirectBackend(nthread=1), cfg)(spec)
     assert res[None].fail_reason[0].endswith("_off") and res[None].t_fail[0] < 0.05
     assert res[()].fail_reason[0] == "" and res[()].t_fail[0] == 0.05
+
+
+def test_cli_uff_explicit_values_and_posture_file(tmp_path):
+    """`stance-optimize uff --p-values/--d-values --posture-file`: grid, posture copy, candidates."""
+    import json
+    pytest.importorskip("stance_controller.episode")
+    from stance_sim.model import load_model
+    from stance_optimizer import uff_search as U
+    from stance_optimizer.cli import main
+    q = load_model().posture_vector()
+    pf = tmp_path / "objective.json"
+    pf.write_text(json.dumps({"q_rad_opensim": q.tolist()}))
+    run = tmp_path / "run"
+    assert main(["uff", "--out", str(run), "--posture-file", str(pf), "--p-values", "3", "7",
+                 "--d-values", "0.5", "--uff-duration", "0.04", "--window", "0.01", "0.04",
+                 "--nthread", "1", "--quiet"]) == 0
+    np.testing.assert_allclose(json.loads((run / "posture.json").read_text())["q_rad_opensim"], q)
+    cands = U.load_candidates(run)
+    assert [(c.P, c.D) for c in cands] == [(3.0, 0.5), (7.0, 0.5)]
+    for c in cands:  # 40 ms at zero delay: nothing falls yet, u_ff is the window's mean activation
+        assert c.stood and c.fail_reason == "" and np.all((c.u_ff >= 0.01) & (c.u_ff <= 1.0))
+    with pytest.raises(SystemExit):
+        main(["uff", "--out", str(run), "--posture-file", str(pf), "--p-values", "-1", "--quiet"])

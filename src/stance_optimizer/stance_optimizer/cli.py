@@ -50,6 +50,8 @@ def _parser() -> argparse.ArgumentParser:
     g = ap.add_argument_group("gains")
     g.add_argument("--param", choices=("log", "absolute"), default="log")
     g.add_argument("--sigma", type=float, default=None, help="default 0.05 (log) / 0.005 (absolute)")
+    g.add_argument("--seed-scale", type=float, default=1.0,
+                   help="factor on the seed gains pd_pattern(P, D) of the u_ff candidate (> 0)")
     g.add_argument("--popsize", type=int, default=20)
     g.add_argument("--max-iter", type=int, default=750)
     g.add_argument("--duration", type=float, default=5.0)
@@ -128,14 +130,17 @@ def stage_gains(args: argparse.Namespace, run: pathlib.Path, model: Any, backend
         print("no standing u_ff candidate: nothing to design (see uff_candidates.json)")
         return
     sigma = args.sigma if args.sigma is not None else (0.05 if args.param == "log" else 0.005)
+    if not args.seed_scale > 0:
+        raise SystemExit(f"stance-optimize: --seed-scale must be > 0, got {args.seed_scale}")
     ev = EpisodeEvaluator(backend, EpisodeConfig(duration=args.duration), args.muscle_set)
     for target, c in sel:
         label = f"{target:.2f}".replace(".", "p")
-        prob = G.GainProblem(c.u_ff, c.posture, model.groups, gains_to_array(pd_pattern(c.P, c.D))[0], label)
+        prob = G.GainProblem(c.u_ff, c.posture, model.groups, args.seed_scale * gains_to_array(pd_pattern(c.P, c.D))[0], label)
         res, gains = G.design_gains(prob, ev, CmaSettings(args.popsize, sigma, args.max_iter, args.seed),
                                     args.param, run, args.resume, not args.quiet)
         extra: dict[str, Any] = {"u_ff_target": target, "P": c.P, "D": c.D, "parametrisation": args.param,
-                                 "sigma0": sigma}
+                                 "sigma0": sigma, "seed_scale": args.seed_scale, "episode_duration": args.duration,
+                                 "u_ff_norm_reading": args.norm}
         if args.validate > 0:
             val = EpisodeEvaluator(backend, EpisodeConfig(duration=args.validate), args.muscle_set)(
                 G.make_spec(prob, gains[None, :]))

@@ -5,9 +5,10 @@ reference in :mod:`stance_sim.muscles`, :mod:`stance_sim.contact` and :mod:`stan
 (compiled with ``fastmath=False``: IEEE semantics, no reassociation, no fused multiply–add), so the
 two backends agree to round-off; along plant trajectories they agree bit for bit (only a libm
 ``exp`` or a summation order, as in the foot wrenches, may differ from numpy's by an ulp).
-Differences to the numpy code, both outside the model's range: a curve argument more than 2^63
-table intervals above the domain uses the last interval (numpy's integer cast wraps to interval 0), and a
-non-finite sphere force of one foot does not leak into the other foot's wrench. The kernels are serial (no ``parallel=True``):
+Differences to the numpy code, both outside the model's range: a curve argument more than
+2^63 table intervals above the domain uses the last interval (numpy's integer cast wraps to
+interval 0), and a non-finite sphere force of one foot does not leak into the other foot's
+wrench. The kernels are serial (no ``parallel=True``):
 the same inputs give the same bits on every run and for every thread count.
 
 Backends: ``'numba'`` (default when numba imports) or ``'numpy'`` (the reference). The environment
@@ -27,7 +28,8 @@ from .errors import ModelError
 
 __all__ = ["NUMBA_AVAILABLE", "BACKENDS", "select_backend", "readonly", "curve_pack",
            "muscle_tables", "MUSCLE_CONST_ROWS", "muscle_step_compliant", "activation_step_rows",
-           "activation_step_flat", "contact_fused", "sphere_forces_kernel", "foot_wrenches_kernel"]
+           "activation_step_flat", "contact_fused", "sphere_forces_kernel", "foot_wrenches_kernel",
+           "diverged_rows"]
 
 BACKENDS = ("numba", "numpy")
 _BLOCK = 32   #: entries per block in the muscle kernel's Newton sweep
@@ -505,3 +507,25 @@ def contact_fused(site_xpos, cvel, subtree_com, xipos, site_ids, body_ids, root_
             wrench_out[b, f, 3] += ry * fz - rz * fy
             wrench_out[b, f, 4] += rz * fx - rx * fz
             wrench_out[b, f, 5] += rx * fy - ry * fx
+
+
+# ------------------------------------------------------------------------------------------------
+# plant divergence check
+# ------------------------------------------------------------------------------------------------
+@_jit
+def diverged_rows(qpos, qvel, tendon_force, ids, speed_limit, out):
+    """out[k] = row ids[k] has a non-finite qpos/qvel/tendon force or a |qvel| above speed_limit."""
+    for k in range(ids.shape[0]):
+        i = ids[k]
+        bad = False
+        for c in range(qpos.shape[1]):
+            if not np.isfinite(qpos[i, c]):
+                bad = True
+        for c in range(qvel.shape[1]):
+            v = qvel[i, c]
+            if not np.isfinite(v) or np.abs(v) > speed_limit:
+                bad = True
+        for c in range(tendon_force.shape[1]):
+            if not np.isfinite(tendon_force[i, c]):
+                bad = True
+        out[k] = bad

@@ -369,13 +369,17 @@ class Plant:
     def _check_diverged(self, ids: np.ndarray) -> None:
         if ids.size == 0:
             return
-        every = ids.size == self.n_sims
-        q = self._qpos if every else self._qpos[ids]
-        v = self._qvel if every else self._qvel[ids]
-        tf = self.muscles.tendon_force if every else self.muscles.tendon_force[ids]
-        bad = ~(np.isfinite(q).all(axis=1) & np.isfinite(v).all(axis=1))
-        bad |= np.abs(v).max(axis=1) > DIVERGED_SPEED
-        bad |= ~np.isfinite(tf).all(axis=1)
+        if self.backend == "numba":
+            bad = np.empty(ids.size, dtype=np.bool_)
+            kernels.diverged_rows(self._qpos, self._qvel, self.muscles.tendon_force, ids, DIVERGED_SPEED, bad)
+        else:
+            every = ids.size == self.n_sims
+            q = self._qpos if every else self._qpos[ids]
+            v = self._qvel if every else self._qvel[ids]
+            tf = self.muscles.tendon_force if every else self.muscles.tendon_force[ids]
+            bad = ~(np.isfinite(q).all(axis=1) & np.isfinite(v).all(axis=1))
+            bad |= np.abs(v).max(axis=1) > DIVERGED_SPEED
+            bad |= ~np.isfinite(tf).all(axis=1)
         status = getattr(self.batch, "status", None)   # (nsim,) live, nonzero: MuJoCo raised in the last call
         if status is not None:
             bad |= np.asarray(status)[ids] != 0

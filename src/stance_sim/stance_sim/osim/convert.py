@@ -37,7 +37,12 @@ PAPER_SEGMENT = {"torso": "HAT", "pelvis": "pelvis", "femur_r": "femur_r", "tibi
                  "foot_r": "foot_r", "femur_l": "femur_l", "tibia_l": "shank_l", "foot_l": "foot_l"}
 TIMESTEP = 0.0005
 FIT_RANGE_DEG = (-25.0, 10.0)
-FIT_SLOPE_WEIGHT = 0.05  # rad: weight of slope residuals (m/rad) against value residuals (m)
+FIT_SLOPE_WEIGHT = 1.0  # rad: weight of slope residuals (m/rad) against value residuals (m)
+# Residuals near the standing knee angle weigh more: the slope of a coupling is the moving point's
+# contribution to the knee moment arm, which the stance controller depends on. Weight
+# 1 + FIT_STANCE_BOOST·exp(−½((q − q_stand)/FIT_STANCE_WIDTH)²).
+FIT_STANCE_BOOST = 30.0
+FIT_STANCE_WIDTH_DEG = 6.0
 POINT_MASS = 1e-4          # kg, each moving-path-point body (taken from the tibia's mass)
 POINT_INERTIA = 1e-9       # kg m^2
 POINT_ARMATURE = 0.1       # kg, on each moving-point slide (see docs/model.md)
@@ -110,8 +115,10 @@ class _Builder:
         s = np.asarray(f(q), float) - float(f(0.0))
         V = np.vander(q, 5, increasing=True)
         D = np.hstack([np.zeros((q.size, 1)), V[:, :4] * np.arange(1, 5)])
-        A = np.vstack([V, FIT_SLOPE_WEIGHT * D])
-        rhs = np.concatenate([s, FIT_SLOPE_WEIGHT * np.asarray(f(q, 1), float)])
+        q_stand = self.standing.get(joint, 0.0)
+        w = 1.0 + FIT_STANCE_BOOST * np.exp(-0.5 * ((q - q_stand) / math.radians(FIT_STANCE_WIDTH_DEG)) ** 2)
+        A = np.vstack([w[:, None] * V, (FIT_SLOPE_WEIGHT * w)[:, None] * D])
+        rhs = np.concatenate([w * s, FIT_SLOPE_WEIGHT * w * np.asarray(f(q, 1), float)])
         coef = np.linalg.lstsq(A, rhs, rcond=None)[0]
         coef = np.array([float(fmt(c)) for c in coef])
         err = np.abs(np.polynomial.polynomial.polyval(q, coef) - s).max()
