@@ -78,10 +78,11 @@ def test_sensing_consistency(model, q0):
         x = _stack(seq, pos)[:, 0]
         v = _stack(seq, vel)[:, 0]
         fd = (x[2:] - x[:-2]) / (2 * T)
-        # skip the first 10 ms: the release from the reset posture rings the feet at ~130 Hz,
-        # which a 2 ms central difference cannot resolve
-        err = np.abs(fd - v[1:-1])[10:].max()
-        scale = np.abs(v[1:-1])[10:].max()
+        # skip the first 15 ms: the release from the reset posture (weight carried, but the foot
+        # pitch not balanced) rings the feet at ~130 Hz for ~12 ms, which a 2 ms central
+        # difference cannot resolve
+        err = np.abs(fd - v[1:-1])[15:].max()
+        scale = np.abs(v[1:-1])[15:].max()
         assert err <= rtol * scale, f"{vel}: max |FD − reported| {err:.3g} vs scale {scale:.3g}"
 
     fd_check("com", "com_vel", 0.02)
@@ -137,18 +138,25 @@ def test_reset_at_rest_and_feet_flat(model, q0):
     assert np.abs(s.qdot).max() == 0.0 and np.abs(s.com_vel).max() < 1e-12
     np.testing.assert_allclose(s.activation[:, 0], [0.02, 0.1])
     assert not s.failed.any() and np.isnan(s.fail_time).all() and s.fail_reason == ["", ""]
-    # feet flat in pitch: the lowest sphere at −penetration. The ankle axis is oblique (gait2392),
-    # so the sole also rolls with the ankle angle: at standing all 8 spheres touch, and the depth
-    # spread within a foot stays below 0.8 mm over ±5° of ankle change.
+    # feet flat in pitch, lowered until the resting spheres carry the body weight. The ankle axis
+    # is oblique (gait2392), so the sole also rolls with the ankle angle: at standing all 8 spheres
+    # touch, and the depth spread within a foot stays below 0.8 mm over ±5° of ankle change.
+    weight = p.mj_model.body_mass.sum() * abs(p.mj_model.opt.gravity[2])
+    np.testing.assert_allclose(s.sphere_force[..., 2].sum(axis=1), weight, rtol=1e-9)
     c = p.batch.bind("site_xpos")[:, np.asarray(model.spheres.site_ids), :]
     h = np.asarray(model.spheres.radius)[None] - c[..., 2]
-    np.testing.assert_allclose(h.max(axis=1), p.static_penetration(), atol=1e-9)
+    assert (0.4e-3 < h.max(axis=1)).all() and (h.max(axis=1) < 1.0e-3).all(), h
     assert (h[0] > 0).all(), h[0]
     assert (h.reshape(2, 2, 4).max(-1) - h.reshape(2, 2, 4).min(-1)).max() < 0.8e-3, h
     # muscles in equilibrium: fibre force along the tendon = tendon force
     np.testing.assert_allclose(p.muscles.fiber_force_along_tendon(s.mt_length, s.activation),
                                s.tendon_force, rtol=1e-6, atol=1e-6)
     np.testing.assert_allclose(s.mt_length, p.mt_lengths_at(post), atol=1e-9)
+    # an explicit penetration puts the lowest sphere point at exactly that depth
+    p.reset(post, 0.05, penetration=0.5e-3)
+    c = p.batch.bind("site_xpos")[:, np.asarray(model.spheres.site_ids), :]
+    h = np.asarray(model.spheres.radius)[None] - c[..., 2]
+    np.testing.assert_allclose(h.max(axis=1), 0.5e-3, atol=1e-12)
 
 
 # ----------------------------------------------------------------------------- failures
@@ -321,8 +329,6 @@ def test_drop_2cm_settles(held, q0):
     assert abs(foot_x[-1] - foot_x[0]) < 0.02  # explicit friction stays stable at dt 0.5 ms
 
 
-@pytest.mark.xfail(strict=True, reason="Plant.step keeps stepping the muscles of failed rows while "
-                   "other rows run (docs/plant.md, known issues)")
 def test_failed_row_frozen_in_batch(model, q0):
     p = Plant(model, 2)
     p.reset(q0, 0.05)

@@ -30,7 +30,7 @@ import numpy as np
 
 from . import kernels
 from .activation import activation_step, activation_step_rows
-from .contact import ContactParams, PlantContact, contact_geometry, foot_wrenches, sphere_forces
+from .contact import ContactParams, PlantContact, normal_force, contact_geometry, foot_wrenches, sphere_forces
 from .errors import ModelError
 from .model import JOINT_NAMES, StanceModel
 from .muscles import MillardMuscles, MuscleParams
@@ -40,6 +40,8 @@ from .timing import ticks
 COM_FAIL_HEIGHT = 0.4
 #: Joint speeds above this (rad/s) or non-finite states end an episode as 'diverged'.
 DIVERGED_SPEED = 200.0
+#: MillardMuscles state arrays (B, 70) that a failed (frozen) simulation keeps.
+_MUSCLE_STATE = ("fiber_length", "fiber_length_prev", "fiber_velocity", "tendon_force", "pennation")
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -254,21 +256,23 @@ class Plant:
     def reset(self, posture: np.ndarray, activation=0.01, penetration: float | None = None) -> Sensing:
         """Place every simulation at rest in ``posture`` (B,7) rad with the feet flat on the ground.
 
-        The body is lowered so that each sphere penetrates by ``penetration`` m (default: the
-        static penetration that carries the body weight spread evenly over the spheres), the
+        The body is lowered until the spheres' resting normal forces sum to its weight (default), or
+        so that the lowest sphere point penetrates by ``penetration`` m when given; the
         muscles start in static equilibrium at ``activation`` (B,70) (scalar allowed), and the
         failure state is cleared.
         """
         posture = self._broadcast(posture, (self.n_sims, len(JOINT_NAMES)), "posture")
         act = self._broadcast(activation, (self.n_sims, self.n_muscles), "activation")
-        if penetration is None:
-            penetration = self.static_penetration()
         self.batch.reset(stage=mujoco.mjtStage.mjSTAGE_NONE)
-        self._qpos[:] = self._posture_qpos(posture, penetration)
+        self._qpos[:] = self._posture_qpos(posture, 0.0 if penetration is None else penetration)
         self._qvel[:] = 0.0
         self._ctrl[:] = 0.0
         self._xfrc[:] = 0.0
         self.batch.forward(stage=mujoco.mjtStage.mjSTAGE_VEL)
+        if penetration is None:
+            # lower each body until its spheres, at rest, carry exactly its weight
+            self._qpos[:, self._pelvis_q_adr[1]] -= self._weight_bearing_drop()
+            self.batch.forward(stage=mujoco.mjtStage.mjSTAGE_VEL)
         self.time = 0.0
         self.activation = np.clip(act, 0.01, 1.0)
         self._excitation = self.activation.copy()
@@ -281,6 +285,24 @@ class Plant:
         self._reset_done = True
         self._last_sensing = self._sense()
         return self._last_sensing
+
+    def _weight_bearing_drop(self) -> np.ndarray:
+        """Vertical drop dz (B,) m after which the resting spheres' normal forces sum to the weight.
+
+        The sphere heights come from the current (posed, lowest point at z = 0) state; the sum of
+        Hunt–Crossley forces at zero penetration rate is monotone in dz, so bisection converges.
+        """
+        weight = self._total_mass * abs(self.mj_model.opt.gravity[2])
+        h0 = self._sphere_radius[None, :] - self._site_xpos[:, self._sphere_site_ids, 2]  # (B,S)
+        lo = np.zeros(self.n_sims)
+        hi = np.full(self.n_sims, 0.01)
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            total = normal_force(h0 + mid[:, None], 0.0, self._sphere_radius[None, :], self.contact).sum(axis=1)
+            heavy = total > weight
+            hi = np.where(heavy, mid, hi)
+            lo = np.where(heavy, lo, mid)
+        return 0.5 * (lo + hi)
 
     def static_penetration(self) -> float:
         """Penetration (m) at which the spheres, sharing the body weight evenly, carry it."""
@@ -301,7 +323,7 @@ class Plant:
         running = ~self.failed
         self._excitation = np.where(running[:, None], u, self._excitation)
         ids = np.flatnonzero(running)
-        for _ in range(self.substeps):
+        for sub in range(self.substeps):
             if ids.size == 0:
                 break
             self._apply_forces()
@@ -317,7 +339,7 @@ class Plant:
                 self.activation = np.where(running[:, None], new_act, self.activation)
             self._update_muscles()
             self._compute_contact()
-            self._check_diverged(ids)
+            self._check_diverged(ids, round(self.time + (sub + 1) * self.dt, 12))
             running = ~self.failed
             ids = np.flatnonzero(running)
         self.time = round(self.time + self.control_period, 12)
@@ -330,7 +352,14 @@ class Plant:
         """Fibre update (backward Euler over the last step) at the current L^MT and activation."""
         L = self._ten_length[:, self._tendon_cols]
         Ldot = self._ten_velocity[:, self._tendon_cols]
-        self.muscles.step(L, Ldot, self.activation)
+        m = self.muscles
+        frozen = np.flatnonzero(self.failed)
+        if frozen.size:  # a failed row keeps its muscle state: results never depend on the batch
+            saved = [getattr(m, f)[frozen].copy() for f in _MUSCLE_STATE]
+        m.step(L, Ldot, self.activation)
+        if frozen.size:
+            for name, value in zip(_MUSCLE_STATE, saved):
+                getattr(m, name)[frozen] = value
 
     def _apply_forces(self) -> None:
         """Write the muscle and contact forces of the current state for the next MuJoCo step."""
@@ -366,7 +395,8 @@ class Plant:
         self._sphere_force = force
         self._sphere_point = point
 
-    def _check_diverged(self, ids: np.ndarray) -> None:
+    def _check_diverged(self, ids: np.ndarray, t: float) -> None:
+        """End the episodes of ``ids`` whose state is non-finite or runaway, stamped at time t (s)."""
         if ids.size == 0:
             return
         if self.backend == "numba":
@@ -386,7 +416,7 @@ class Plant:
         else:
             bad |= np.array([bool(self.batch.error(i)) for i in ids.tolist()], dtype=bool)
         for i in ids[bad].tolist():
-            self._fail(i, self.time, "diverged")
+            self._fail(i, t, "diverged")
 
     def _check_failures(self, t: float) -> None:
         com_low = self._subtree_com[:, 0, 2] < COM_FAIL_HEIGHT
