@@ -20,18 +20,19 @@ from stance_sim.model import JOINT_NAMES, load_model
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 
-#: Constant excitation per muscle group that keeps our plant near the standing posture for 0.5 s
-#: (found by a CMA-ES search on the plant, B = 20; every level ≥ 0.01).
+#: Constant excitation per muscle group that keeps our plant (knee and lumbar limit forces on, as
+#: in the model card) near the standing posture for 0.5 s: found by a CMA-ES search on the plant
+#: (B = 20, 25 generations, seed 3, minimising the largest joint excursion; every level ≥ 0.01).
 HOLD_LEVELS = {
-    "lumbar_ext": 0.53,
-    "lumbar_flex": 0.44,
-    "hip_ext": 0.14,
-    "hip_flex": 0.02,
-    "knee_ext": 0.54,
-    "knee_flex": 0.33,
-    "biarticular": 0.56,
-    "ankle_ext": 0.02,
-    "ankle_flex": 0.74,
+    "lumbar_ext": 0.467,
+    "lumbar_flex": 0.372,
+    "hip_ext": 0.241,
+    "hip_flex": 0.024,
+    "knee_ext": 0.674,
+    "knee_flex": 0.204,
+    "biarticular": 0.753,
+    "ankle_ext": 0.012,
+    "ankle_flex": 0.844,
 }
 
 

@@ -201,7 +201,7 @@ spheres:
 limit_forces:
   LumbarExtensionLimit:
     coordinate: lumbar_extension
-    enabled: false
+    enabled: true
     opensim_units: {upper_stiffness: 20.0, upper_limit: 25.0, lower_stiffness: 20.0, lower_limit: -35.0, damping: 0.25,
       transition: 10.0}
     upper_limit: 0.436332312999
@@ -212,7 +212,7 @@ limit_forces:
     transition: 0.174532925199
   KneeLimit_r:
     coordinate: knee_angle_r
-    enabled: false
+    enabled: true
     opensim_units: {upper_stiffness: 20.0, upper_limit: -5.0, lower_stiffness: 10.0, lower_limit: -120.0, damping: 0.25,
       transition: 10.0}
     upper_limit: -0.0872664625997
@@ -223,7 +223,7 @@ limit_forces:
     transition: 0.174532925199
   KneeLimit_l:
     coordinate: knee_angle_l
-    enabled: false
+    enabled: true
     opensim_units: {upper_stiffness: 20.0, upper_limit: -5.0, lower_stiffness: 10.0, lower_limit: -120.0, damping: 0.25,
       transition: 10.0}
     upper_limit: -0.0872664625997

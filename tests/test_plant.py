@@ -22,6 +22,11 @@ FIELDS = ("mt_length", "mt_velocity", "fiber_length", "fiber_velocity", "tendon_
           "q", "qdot", "pelvis", "pelvis_vel", "com", "com_vel", "cop", "grf", "sphere_force")
 
 
+
+#: These tests exercise the skeleton, muscles and contact; the coordinate limit forces (on by
+#: default, knees and lumbar) are checked on their own in tests/test_limits.py.
+MECHANICS = {"limit_forces": False}
+
 @pytest.fixture(scope="module")
 def model():
     return load_model()
@@ -62,7 +67,7 @@ def _moving_excitation(B: int = 1) -> np.ndarray:
 
 # ----------------------------------------------------------------------------- sensing
 def test_sensing_consistency(model, q0):
-    p = Plant(model, 1)
+    p = Plant(model, 1, **MECHANICS)
     s0 = p.reset(q0, 0.05)
     u = _moving_excitation()
     seq = [s0] + _run(p, u, 80)
@@ -120,7 +125,7 @@ def test_sensing_consistency(model, q0):
 def test_positions_and_velocities_same_instant(model, q0):
     """With one physics step per tick, semi-implicit Euler gives q_{k+1} = q_k + dt·q̇_{k+1}
     exactly: the reported velocities belong to the reported positions (no lag)."""
-    p = Plant(model, 1, control_period=0.0005)
+    p = Plant(model, 1, **MECHANICS, control_period=0.0005)
     seq = [p.reset(q0, 0.05)] + _run(p, _moving_excitation(), 60)
     for pos, vel in (("q", "qdot"), ("pelvis", "pelvis_vel")):
         x, v = _stack(seq, pos)[:, 0], _stack(seq, vel)[:, 0]
@@ -131,7 +136,7 @@ def test_positions_and_velocities_same_instant(model, q0):
 
 
 def test_reset_at_rest_and_feet_flat(model, q0):
-    p = Plant(model, 2)
+    p = Plant(model, 2, **MECHANICS)
     post = np.stack([q0, q0 + np.radians([2, 5, -5, 3, 5, -5, 3])])  # symmetric: both feet can be flat
     s = p.reset(post, np.array([[0.02], [0.1]]) * np.ones((2, 70)))
     np.testing.assert_allclose(s.q, post, atol=1e-12)
@@ -161,7 +166,7 @@ def test_reset_at_rest_and_feet_flat(model, q0):
 
 # ----------------------------------------------------------------------------- failures
 def test_heel_toe_off_event(model, q0):
-    p = Plant(model, 1)
+    p = Plant(model, 1, **MECHANICS)
     p.reset(q0, 0.05)
     u = np.full((1, 70), 0.05)
     seq = []
@@ -186,7 +191,7 @@ def test_heel_toe_off_event(model, q0):
 
 
 def test_com_low_event(model, q0):
-    p = Plant(model, 1, failure_spheres=())  # only the CoM criterion
+    p = Plant(model, 1, **MECHANICS, failure_spheres=())  # only the CoM criterion
     crouch = q0 + np.radians([0, 20, -30, 15, 20, -30, 15])
     p.reset(crouch, 0.01)
     u = np.full((1, 70), 0.01)
@@ -204,10 +209,10 @@ def test_com_low_event(model, q0):
 def test_divergence_is_isolated(model, q0):
     B, n_before, n_after = 3, 20, 40
     u = _moving_excitation(B)
-    ref = Plant(model, B)
+    ref = Plant(model, B, **MECHANICS)
     ref.reset(q0, 0.05)
     ref_seq = _run(ref, u, n_before + n_after)
-    p = Plant(model, B)
+    p = Plant(model, B, **MECHANICS)
     p.reset(q0, 0.05)
     seq = _run(p, u, n_before)
     p.batch.bind("qvel")[1, 3] = np.nan  # poison one simulation's state
@@ -224,7 +229,7 @@ def test_divergence_is_isolated(model, q0):
 
 # ----------------------------------------------------------------------------- determinism
 def test_reset_twice_identical(model, q0):
-    p = Plant(model, 2)
+    p = Plant(model, 2, **MECHANICS)
     u = _moving_excitation(2)
     runs = []
     for _ in range(2):
@@ -238,12 +243,12 @@ def test_batch_equals_single_runs(model, q0):
     B, n = 3, 60
     u = _moving_excitation(B)
     post = q0 + np.radians([[0, 0, 0, 0, 0, 0, 0], [1, 2, -2, 1, 2, -2, 1], [-1, 0, -3, 2, 0, -3, 2]])
-    p = Plant(model, B)
+    p = Plant(model, B, **MECHANICS)
     p.reset(post, 0.05)
     batch = _run(p, u, n)
     assert not batch[-1].failed.any(), batch[-1].fail_reason
     for i in range(B):
-        single = Plant(model, 1)
+        single = Plant(model, 1, **MECHANICS)
         single.reset(post[i], 0.05)
         one = _run(single, u[i:i + 1], n)
         for name in FIELDS:
@@ -271,7 +276,7 @@ def held(model, q0, tmp_path_factory):
 def _settle_held(model, q0, n: int, penetration: float | None = None, push: float = 0.0):
     """Run the held model n ticks at minimal excitation; returns the plant, the sensings and the
     mean x of the two foot bodies per tick (m). ``push``: horizontal force on the pelvis (N)."""
-    p = Plant(model, 1, failure_spheres=())
+    p = Plant(model, 1, **MECHANICS, failure_spheres=())
     p.reset(q0, 0.01, penetration=penetration)
     p.batch.bind("qfrc_applied")[0, model.pelvis_dof_adr[0]] = push
     u = np.full((1, 70), 0.01)
@@ -330,7 +335,7 @@ def test_drop_2cm_settles(held, q0):
 
 
 def test_failed_row_frozen_in_batch(model, q0):
-    p = Plant(model, 2)
+    p = Plant(model, 2, **MECHANICS)
     p.reset(q0, 0.05)
     u = np.stack([np.full(70, 0.05), np.full(70, 0.3)])
     while not p.sensing.failed[0]:

@@ -6,8 +6,8 @@ bending/rotation, platform), the left leg free, the platform level; the 70 Thele
 replaced by Millard2012EquilibriumMuscle with the model card's parameters (gait2392 set by
 default; fibre damping 0.1, activation 0.02/0.04 s, minimum activation 0.01, tendon strain
 0.049); the contact spheres placed as in the card (4 per foot, on the talus frame, i.e. the
-merged foot) in one HuntCrossleyForce per foot; bushings, coordinate limit forces and the
-file's controllers (ToyReflexController, PrescribedControllers) removed.
+merged foot) in one HuntCrossleyForce per foot; bushings, the coordinate limit forces the
+model card disables and the file's controllers (ToyReflexController, PrescribedControllers) removed.
 
 OpenSim frame: y up, z right; MuJoCo (x, y, z) = OpenSim (x, −z, y). Never imported by runtime
 code; ``opensim`` is imported lazily.
@@ -23,8 +23,13 @@ from .model import JOINT_NAMES, StanceModel
 
 #: Coordinates kept free (everything else is locked at 0).
 FREE_COORDS = ("pelvis_tx", "pelvis_ty", "pelvis_tilt") + JOINT_NAMES
-REMOVED_FORCES = ("BackBushing", "ankle_r_bushing", "ankle_l_bushing",
-                  "KneeLimit_r", "KneeLimit_l", "LumbarExtensionLimit")
+REMOVED_FORCES = ("BackBushing", "ankle_r_bushing", "ankle_l_bushing")
+
+
+def removed_forces(model: StanceModel) -> tuple[str, ...]:
+    """The .osim forces the oracle drops: the bushings, and the limit forces the card disables."""
+    limits = model.card.get("limit_forces", {})
+    return REMOVED_FORCES + tuple(sorted(k for k, v in limits.items() if not v.get("enabled", False)))
 
 
 def _osim():
@@ -49,7 +54,7 @@ def build_model(toy_path: str | pathlib.Path, model: StanceModel, contact=None):
     while ctrls.getSize():
         ctrls.remove(0)
     fs = m.updForceSet()
-    for name in REMOVED_FORCES:
+    for name in removed_forces(model):
         i = fs.getIndex(name)
         if i >= 0:
             fs.remove(i)

@@ -32,6 +32,7 @@ from . import kernels
 from .activation import activation_step, activation_step_rows
 from .contact import ContactParams, PlantContact, normal_force, contact_geometry, foot_wrenches, sphere_forces
 from .errors import ModelError
+from .limits import LimitForces
 from .model import JOINT_NAMES, StanceModel
 from .muscles import MillardMuscles, MuscleParams
 from .timing import ticks
@@ -115,6 +116,8 @@ class Plant:
         muscle_params: muscle parameters (None → the model card's).
         backend: 'numba' (compiled kernels) or 'numpy' (reference); None → ``STANCE_BACKEND`` or
             numba when importable.
+        limit_forces: apply the model card's coordinate limit forces (knees, lumbar; OpenSim
+            CoordinateLimitForce). None → those the card enables; False → none; True → all.
     """
 
     def __init__(
@@ -129,6 +132,7 @@ class Plant:
         failure_spheres: tuple[str, ...] | None = None,
         muscle_params: MuscleParams | None = None,
         backend: str | None = None,
+        limit_forces: bool | None = None,
     ) -> None:
         if n_sims < 1:
             raise ValueError(f"n_sims must be >= 1, got {n_sims}")
@@ -189,6 +193,15 @@ class Plant:
                                            self.contact, backend=self.backend)
         self._foot_wrench: np.ndarray | None = None   # (B,2,6), numba backend: from _compute_contact
 
+        card_limits = model.card.get("limit_forces", {}) if isinstance(model.card, dict) else {}
+        if limit_forces is False:
+            card_limits = {}
+        self.limits = LimitForces.from_card(card_limits, enabled_only=limit_forces is None)
+        jids = [mujoco.mj_name2id(mjm, mujoco.mjtObj.mjOBJ_JOINT, c) for c in self.limits.coordinates]
+        if any(j < 0 for j in jids):
+            raise ModelError(f"limit force coordinates {self.limits.coordinates} not all joints of {model.xml_path}")
+        self._limit_q_adr = mjm.jnt_qposadr[jids] if jids else np.zeros(0, int)
+        self._limit_v_adr = mjm.jnt_dofadr[jids] if jids else np.zeros(0, int)
         self._q_adr = np.asarray(model.joint_qpos_adr)
         self._v_adr = np.asarray(model.joint_dof_adr)
         self._pelvis_q_adr = np.asarray(model.pelvis_qpos_adr)
@@ -202,6 +215,7 @@ class Plant:
         self._qvel = b.bind("qvel")
         self._ctrl = b.bind("ctrl")
         self._xfrc = b.bind("xfrc_applied")
+        self._qfrc = b.bind("qfrc_applied")
         self._ten_length = b.bind("ten_length")
         self._ten_velocity = b.bind("ten_velocity")
         self._site_xpos = b.bind("site_xpos")
@@ -268,6 +282,7 @@ class Plant:
         self._qvel[:] = 0.0
         self._ctrl[:] = 0.0
         self._xfrc[:] = 0.0
+        self._qfrc[:] = 0.0
         self.batch.forward(stage=mujoco.mjtStage.mjSTAGE_VEL)
         if penetration is None:
             # lower each body until its spheres, at rest, carry exactly its weight
@@ -362,7 +377,10 @@ class Plant:
                 getattr(m, name)[frozen] = value
 
     def _apply_forces(self) -> None:
-        """Write the muscle and contact forces of the current state for the next MuJoCo step."""
+        """Write the muscle, contact and limit forces of the current state for the next MuJoCo step."""
+        if len(self.limits):
+            self._qfrc[:, self._limit_v_adr] = self.limits.torque(self._qpos[:, self._limit_q_adr],
+                                                                  self._qvel[:, self._limit_v_adr])
         if isinstance(self._actuator_cols, slice):
             np.negative(self.muscles.tendon_force, out=self._ctrl[:, self._actuator_cols])
         else:

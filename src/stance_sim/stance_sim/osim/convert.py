@@ -381,7 +381,9 @@ class _Builder:
         for lf in toy.limit_forces.values():
             p = lf.params
             limits[lf.name] = {
-                "coordinate": lf.coordinate, "enabled": False,
+                # kept: without the knee limit the model hyperextends its knees and cannot stand
+                # even without delay (docs/model.md, "Forces kept and left out")
+                "coordinate": lf.coordinate, "enabled": True,
                 "opensim_units": dict(p),
                 "upper_limit": _r(math.radians(p["upper_limit"])), "lower_limit": _r(math.radians(p["lower_limit"])),
                 "upper_stiffness": _r(p["upper_stiffness"] * 180 / math.pi),
