@@ -345,3 +345,20 @@ def test_failed_row_frozen_in_batch(model, q0):
     later = _run(p, u, 5)[-1]
     for name in ("fiber_length", "tendon_force", "activation", "q"):
         assert np.array_equal(getattr(later, name)[0], getattr(frozen, name)[0]), name
+
+
+def test_unfrozen_failure_keeps_simulating(model, q0):
+    """freeze_failed=False: the first event is recorded (time, reason) and the physics goes on,
+    bit-identical to the frozen run up to the event."""
+    u = np.full((1, 70), 0.05)
+    frozen = Plant(model, 1, **MECHANICS)
+    going = Plant(model, 1, **MECHANICS, freeze_failed=False)
+    a, b = frozen.reset(q0, 0.05), going.reset(q0, 0.05)
+    while not a.failed[0]:
+        a, b = frozen.step(u), going.step(u)
+        np.testing.assert_array_equal(a.q, b.q)
+    assert b.failed[0] and b.fail_time[0] == a.fail_time[0] and b.fail_reason == a.fail_reason
+    later = [going.step(u) for _ in range(20)]
+    assert np.abs(later[-1].q - b.q).max() > 0, "the unfrozen simulation must keep moving"
+    assert later[-1].fail_time[0] == a.fail_time[0] and later[-1].fail_reason == a.fail_reason
+    assert np.array_equal(frozen.step(u).q, a.q)

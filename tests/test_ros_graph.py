@@ -119,7 +119,7 @@ def test_controller_gone_ends_episode_with_controller_timeout(ros_domain, preset
 
         plant = PlantNode(context=ctx, parameter_overrides=[
             Parameter("preset", value=str(presets["falls"])), Parameter("duration", value=1.0),
-            Parameter("excitation_timeout", value=0.5)])
+            Parameter("excitation_timeout", value=0.5), Parameter("stop_on_failure", value=False)])
         # a fake controller: answers the first sensing with 50 ticks of excitation, then stops
         from sensor_msgs.msg import JointState
         from stance_sim import ros_common as rc
@@ -161,7 +161,7 @@ def test_alternative_pd_controller_drives_the_plant_through_the_contract(ros_dom
     with ros_context(ros_domain) as (ctx, ex):
         plant = PlantNode(context=ctx, parameter_overrides=[
             Parameter("preset", value=str(presets["falls"])), Parameter("duration", value=0.08),
-            Parameter("excitation_timeout", value=20.0)])
+            Parameter("excitation_timeout", value=20.0), Parameter("stop_on_failure", value=False)])
         pd = PDControllerNode(context=ctx, parameter_overrides=[
             Parameter("kp", value=kp), Parameter("kd", value=kd), Parameter("u_base", value=u_base)])
         rec = gc.Recorder(rclpy.node.Node("test_recorder", context=ctx))
@@ -184,14 +184,16 @@ def test_real_time_pacing_and_stop_start_keep_the_numbers(ros_domain, presets, m
     """real_time_factor 0.5 paces the wall clock (≥ 2 s wall per sim s); stop pauses, start
     resumes; the episode still equals direct mode bit for bit."""
     duration = 0.1
-    ref = gc.direct_episode(model, presets["falls"], duration)
+    # the episode runs its whole duration even after a failure event (stop_on_failure off in both)
+    ref = gc.direct_episode(model, presets["falls"], duration, stop_on_failure=False)
     with ros_context(ros_domain) as (ctx, ex):
         from stance_controller.controller_node import ControllerNode
         from stance_sim.plant_node import PlantNode
 
         plant = PlantNode(context=ctx, parameter_overrides=[
             Parameter("preset", value=str(presets["falls"])), Parameter("duration", value=duration),
-            Parameter("real_time_factor", value=0.5), Parameter("excitation_timeout", value=20.0)])
+            Parameter("real_time_factor", value=0.5), Parameter("excitation_timeout", value=20.0),
+            Parameter("stop_on_failure", value=False)])
         ctrl = ControllerNode(context=ctx, parameter_overrides=[
             Parameter("preset", value=str(presets["falls"]))])
         rec = gc.Recorder(rclpy.node.Node("test_recorder", context=ctx))

@@ -39,10 +39,14 @@ class EpisodeConfig:
     tendon: str = "compliant"
     activation_window: tuple[float, float] | None = None
     record_every: int = 0
+    #: True: a simulation stops at its first failure event (and the batch when all have);
+    #: False: it keeps simulating to the end with the event recorded (diverged ones stop).
     stop_on_failure: bool = True
     #: contact spheres whose zero normal force ends the episode; None → the plant's default
     #: (heel and toe spheres, paper Eq 17); () → only the CoM-height event (the u_ff search).
     failure_spheres: tuple[str, ...] | None = None
+    #: coordinate limit forces: None → those the model card enables (knees, lumbar); False → none
+    limit_forces: bool | None = None
 
     def __post_init__(self) -> None:
         if not (self.duration > 0 and np.isfinite(self.duration)):
@@ -135,7 +139,8 @@ def run_episodes(
     spec = spec.normalised(n_muscles)
     B = spec.n
     plant = Plant(model, n_sims=B, dt=config.dt, control_period=config.control_period,
-                  tendon=config.tendon, nthread=nthread, failure_spheres=config.failure_spheres)
+                  tendon=config.tendon, nthread=nthread, failure_spheres=config.failure_spheres,
+                  limit_forces=config.limit_forces, freeze_failed=config.stop_on_failure)
     s = plant.reset(spec.initial_posture, spec.initial_activation)
     L0 = plant.mt_lengths_at(spec.objective_posture)
     ctrl = NeuralController(

@@ -118,6 +118,9 @@ class Plant:
             numba when importable.
         limit_forces: apply the model card's coordinate limit forces (knees, lumbar; OpenSim
             CoordinateLimitForce). None → those the card enables; False → none; True → all.
+        freeze_failed: a simulation stops stepping at its first failure event (True; the batch
+            then spends nothing on it) or keeps simulating with the event recorded (False). A
+            diverged simulation always stops.
     """
 
     def __init__(
@@ -133,6 +136,7 @@ class Plant:
         muscle_params: MuscleParams | None = None,
         backend: str | None = None,
         limit_forces: bool | None = None,
+        freeze_failed: bool = True,
     ) -> None:
         if n_sims < 1:
             raise ValueError(f"n_sims must be >= 1, got {n_sims}")
@@ -227,7 +231,9 @@ class Plant:
         self.time = 0.0
         self._excitation = np.full((self.n_sims, self.n_muscles), 0.01)
         self.activation = np.full((self.n_sims, self.n_muscles), 0.01)
+        self.freeze_failed = bool(freeze_failed)
         self.failed = np.zeros(self.n_sims, dtype=bool)
+        self.diverged = np.zeros(self.n_sims, dtype=bool)
         self.fail_time = np.full(self.n_sims, np.nan)
         self.fail_reason = [""] * self.n_sims
         self._sphere_force = np.zeros((self.n_sims, len(self.sphere_names), 3))
@@ -292,6 +298,7 @@ class Plant:
         self.activation = np.clip(act, 0.01, 1.0)
         self._excitation = self.activation.copy()
         self.failed[:] = False
+        self.diverged[:] = False
         self.fail_time[:] = np.nan
         self.fail_reason = [""] * self.n_sims
         L = self._ten_length[:, self._tendon_ids]
@@ -335,7 +342,7 @@ class Plant:
         if u.shape != (self.n_sims, self.n_muscles):
             u = self._broadcast(u, (self.n_sims, self.n_muscles), "excitation")
         u = np.where(np.isfinite(u), u, 0.01)
-        running = ~self.failed
+        running = ~self.frozen
         self._excitation = np.where(running[:, None], u, self._excitation)
         ids = np.flatnonzero(running)
         for sub in range(self.substeps):
@@ -355,7 +362,7 @@ class Plant:
             self._update_muscles()
             self._compute_contact()
             self._check_diverged(ids, round(self.time + (sub + 1) * self.dt, 12))
-            running = ~self.failed
+            running = ~self.frozen
             ids = np.flatnonzero(running)
         self.time = round(self.time + self.control_period, 12)
         self._check_failures(self.time)
@@ -368,7 +375,7 @@ class Plant:
         L = self._ten_length[:, self._tendon_cols]
         Ldot = self._ten_velocity[:, self._tendon_cols]
         m = self.muscles
-        frozen = np.flatnonzero(self.failed)
+        frozen = np.flatnonzero(self.frozen)
         if frozen.size:  # a failed row keeps its muscle state: results never depend on the batch
             saved = [getattr(m, f)[frozen].copy() for f in _MUSCLE_STATE]
         m.step(L, Ldot, self.activation)
@@ -446,7 +453,14 @@ class Plant:
             else:
                 self._fail(i, t, self._fail_labels[int(np.argmax(off[i]))])
 
+    @property
+    def frozen(self) -> np.ndarray:
+        """(B,) bool: simulations that no longer step (failed and frozen, or diverged)."""
+        return self.failed | self.diverged if self.freeze_failed else self.diverged.copy()
+
     def _fail(self, i: int, t: float, reason: str) -> None:
+        if reason == "diverged":
+            self.diverged[i] = True
         if self.failed[i]:
             return
         self.failed[i] = True

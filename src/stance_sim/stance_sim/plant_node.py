@@ -117,6 +117,7 @@ class PlantNode(Node):
         d("model", "", _desc("model card path, or '' for models/stance70.yaml (applies at reset)"))
         d("muscle_set", "gait2392", _desc("muscle parameter set: 'gait2392' or 'toy' (at reset)"))
         d("tendon", "compliant", _desc("'compliant' or 'rigid' tendons (at reset)"))
+        d("limit_forces", True, _desc("apply the model card's coordinate limit forces (knees, lumbar; at reset)"))
         d("timestep", 0.0005, _desc("physics time step, s (at reset)"))
         d("control_period", 0.001, _desc("control tick, s; a multiple of timestep (at reset)"))
         d("preset", "", _desc("preset YAML: initial posture and activation from it (at reset)"))
@@ -127,7 +128,8 @@ class PlantNode(Node):
         d("real_time_factor", 0.0, _desc("0 = as fast as possible, 1 = wall clock, 0.5 = half speed"))
         d("excitation_timeout", 5.0, _desc("wall s to wait for the current tick's excitation"))
         d("autostart", True, _desc("start episodes (at launch and after reset) without /start"))
-        d("stop_on_failure", True, _desc("end the episode at the first failure event"))
+        d("stop_on_failure", True, _desc("end the episode at the first failure event (false: keep "
+                                         "simulating to the end, the event recorded; at reset)"))
         d("display_decimation", 1, _desc("publish fibre states, activation, joint states, CoM, "
                                          "CoP and GRF every N ticks (1 = every tick)"))
         d("status_period", 0.1, _desc("sim s between periodic status messages"))
@@ -136,7 +138,7 @@ class PlantNode(Node):
 
     def _read_settings(self, changes: dict[str, Any]) -> dict[str, Any]:
         """Current parameter values with ``changes`` applied, validated (ValueError names the field)."""
-        names = ("model", "muscle_set", "tendon", "timestep", "control_period", "preset",
+        names = ("model", "muscle_set", "tendon", "limit_forces", "timestep", "control_period", "preset",
                  "initial_posture", "initial_activation", "duration", "real_time_factor",
                  "excitation_timeout", "autostart", "stop_on_failure", "display_decimation",
                  "status_period", "exit_on_end")
@@ -151,6 +153,8 @@ class PlantNode(Node):
             rc.period_ns(v["control_period"])
         except ValueError as exc:
             raise ValueError(f"control_period: {exc}") from None
+        if not isinstance(v["limit_forces"], bool):
+            raise ValueError(f"limit_forces: must be a bool, got {v['limit_forces']!r}")
         if v["tendon"] not in ("compliant", "rigid"):
             raise ValueError(f"tendon: must be 'compliant' or 'rigid', got {v['tendon']!r}")
         if v["muscle_set"] not in ("gait2392", "toy"):
@@ -214,7 +218,7 @@ class PlantNode(Node):
     # ------------------------------------------------------------------ plant and episode
     def _build_plant(self) -> None:
         s = self._settings
-        key = (s["model"], s["muscle_set"], s["tendon"], s["timestep"], s["control_period"])
+        key = (s["model"], s["muscle_set"], s["tendon"], s["limit_forces"], s["timestep"], s["control_period"])
         if key == self._plant_key:
             return
         from stance_sim.model import load_model
@@ -226,7 +230,8 @@ class PlantNode(Node):
             raise ValueError(f"model: {exc}") from exc
         self._model = model
         self._plant = Plant(model, n_sims=1, dt=s["timestep"], control_period=s["control_period"],
-                            tendon=s["tendon"], nthread=1)
+                            tendon=s["tendon"], nthread=1,
+                            limit_forces=None if s["limit_forces"] else False)
         self._plant_key = key
         self.muscle_names = list(model.muscle_names)
         self._muscle_index = rc.name_index(self.muscle_names)
@@ -262,6 +267,7 @@ class PlantNode(Node):
         self._build_plant()
         posture, act = self._initial_state()
         act = np.broadcast_to(act, (len(self.muscle_names),))
+        self._plant.freeze_failed = bool(self._settings["stop_on_failure"])
         self._sensing = self._plant.reset(posture[None, :], act[None, :])
         self.episode += 1
         self._k = 0
