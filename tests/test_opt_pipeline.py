@@ -31,6 +31,9 @@ def test_header_carries_failure_spheres():
         assert h.shape == (K.EPISODE_H,) and h[10] == code
         kw, ms = K.unpack_episode_header(h)
         assert kw["failure_spheres_code"] == code and ms == "gait2392"
+    for lf in (None, False, True):
+        kw, _ = K.unpack_episode_header(K.pack_episode_header(episode.EpisodeConfig(duration=1.0, limit_forces=lf)))
+        assert kw["limit_forces"] is lf
 
 
 def test_uff_config_uses_the_com_criterion_only():

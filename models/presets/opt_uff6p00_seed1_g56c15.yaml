@@ -154,3 +154,18 @@ provenance:
   validation_duration: 60.0
   validation_t_fail: 60.0
   validation_fail_reason: stood
+  validation_project_plant:
+    duration: 60.0
+    t_fail: 60.0
+    reason: stood
+    J_stability: 1.794
+    CoM_AP_range_30_60s_mm: 8.7
+    CoP_AP_range_30_60s_mm: 12.0
+    command: python runs/sci/eval_preset.py models/presets/default.yaml 60 (initial
+      activation = u_ff, initial posture = preset initial)
+  validation_limits_plant:
+    duration: 60.0
+    t_fail: 60.0
+    J_stability: 1.303
+    CoM_AP_range_30_60s_mm: 5.3
+    CoP_AP_range_30_60s_mm: 7.1

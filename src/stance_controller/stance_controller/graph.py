@@ -1,12 +1,19 @@
 """`stance-graph`: bring up plant + controller (+ recorder) as processes, run one episode, take it down.
 
     stance-graph --preset models/presets/NAME.yaml [--duration 5] [--controller neural|pd]
-                 [--record] [--record-arg ARG ...] [--real-time-factor 0] [--domain-id N]
+                 [--record [BAG_DIR]] [--record-arg ARG ...] [--real-time-factor 0] [--domain-id N]
 
 The plant runs with ``exit_on_end`` and prints one ``STANCE_RESULT {json}`` line when the episode
 ends; the graph relays it, then stops the other processes with SIGINT, and SIGTERM (then SIGKILL)
 after a grace period. Exit code: 0 when the episode ran to its end (standing or fallen — that is a
 result), 1 when it ended with 'controller_timeout', a process failed, or the wall-time limit passed.
+
+With ``--record`` the recorder (``stance-record -o BAG_DIR``) starts first and the plant starts
+with ``autostart: false``; the episode is started (``/stance/plant/start``) only once every topic
+the recorder subscribes to is on the graph with its publisher, so the bag holds every message from
+t = 0. After the episode the recorder is given time to drain its queues (until it is idle), then
+stopped with SIGINT, which closes the bag. Progress (sim time, wall time, real-time factor) is
+printed every ``--progress`` wall seconds from the plant's status topic.
 """
 from __future__ import annotations
 
@@ -18,6 +25,8 @@ import subprocess
 import sys
 import threading
 import time
+
+RECORDER_NODE = "stance_recorder"
 
 
 def _ros_args(params: dict) -> list[str]:
@@ -44,6 +53,14 @@ def controller_command(params: dict, kind: str = "neural") -> list[str]:
     return [sys.executable, "-m", module[kind]] + _ros_args(params)
 
 
+def recorder_command(bag: str | None, extra: list[str] | None = None) -> list[str]:
+    """Command line of a recorder process writing ``bag`` (None = the recorder's default name)."""
+    cmd = [sys.executable, "-m", "stance_eval.recorder_node"]
+    if bag:
+        cmd += ["-o", bag]
+    return cmd + list(extra or [])
+
+
 def stop_processes(procs: list[subprocess.Popen], grace: float = 5.0) -> None:
     """SIGINT every live process, SIGTERM those alive after ``grace`` s, SIGKILL after another."""
     for sig, wait in ((signal.SIGINT, grace), (signal.SIGTERM, grace), (signal.SIGKILL, 2.0)):
@@ -63,6 +80,139 @@ def stop_processes(procs: list[subprocess.Popen], grace: float = 5.0) -> None:
                 pass
 
 
+def cpu_seconds(pid: int) -> float | None:
+    """User + system CPU time (s) of a process from /proc (None where /proc is not available)."""
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            fields = fh.read().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return None
+
+
+def wait_idle(proc: subprocess.Popen, quiet: float = 0.5, max_cpu: float = 0.03,
+              timeout: float = 60.0) -> bool:
+    """Wait until ``proc`` used at most ``max_cpu`` CPU s over ``quiet`` wall s (it has drained its
+    input), it exited, or ``timeout`` wall s passed; True when idle or exited. Without /proc it
+    waits ``quiet`` s once."""
+    end = time.monotonic() + timeout
+    last = cpu_seconds(proc.pid)
+    if last is None:
+        time.sleep(quiet)
+        return True
+    while time.monotonic() < end:
+        time.sleep(quiet)
+        if proc.poll() is not None:
+            return True
+        now = cpu_seconds(proc.pid)
+        if now is None:
+            return True
+        if now - last <= max_cpu:
+            return True
+        last = now
+    return False
+
+
+class GraphMonitor:
+    """A small node of the launcher: prints progress from /stance/status, waits for the recorder,
+    starts the episode. Runs in its own rclpy context on the graph's domain."""
+
+    def __init__(self, domain_id: int | None, progress: float, duration: float) -> None:
+        import rclpy
+        from diagnostic_msgs.msg import DiagnosticStatus
+
+        from stance_sim import ros_common as rc
+
+        self.rc = rc
+        self.ctx = rclpy.Context()
+        kw = {} if domain_id is None else {"domain_id": int(domain_id)}
+        rclpy.init(context=self.ctx, **kw)
+        self.node = rclpy.create_node("stance_graph", context=self.ctx)
+        self.ex = rc.make_executor(self.ctx, "single")
+        self.ex.add_node(self.node)
+        self.progress = float(progress)
+        self.duration = float(duration)
+        self.sim_time = 0.0
+        self.state = ""
+        self.wall0 = time.monotonic()
+        self._last_print = time.monotonic()
+        self.node.create_subscription(DiagnosticStatus, rc.TOPIC_STATUS, self._status, rc.QOS_STATUS)
+        self.graph_topics = {rc.TOPIC_CLOCK, rc.TOPIC_MUSCLE_STATES, rc.TOPIC_FIBER_STATES,
+                             rc.TOPIC_ACTIVATION, rc.TOPIC_JOINT_STATES, rc.TOPIC_COM,
+                             rc.TOPIC_COM_VELOCITY, rc.TOPIC_COP, rc.TOPIC_GRF_RIGHT, rc.TOPIC_GRF_LEFT,
+                             rc.TOPIC_STATUS, rc.TOPIC_EXCITATION}
+
+    def _status(self, msg) -> None:
+        vals = {kv.key: kv.value for kv in msg.values}
+        try:
+            self.sim_time = float(vals.get("time", self.sim_time))
+        except ValueError:
+            pass
+        if vals.get("state") == "running" and self.state != "running":
+            self.wall0 = time.monotonic()   # wall time counts from the episode start
+        self.state = vals.get("state", self.state)
+
+    def spin(self, seconds: float) -> None:
+        end = time.monotonic() + seconds
+        while True:
+            left = end - time.monotonic()
+            if left <= 0:
+                break
+            self.ex.spin_once(timeout_sec=min(left, 0.05))
+        if self.progress > 0 and time.monotonic() - self._last_print >= self.progress:
+            self._last_print = time.monotonic()
+            self.print_progress()
+
+    def print_progress(self) -> None:
+        wall = time.monotonic() - self.wall0 if self.state in ("running", "ended") else 0.0
+        total = f" / {self.duration:g}" if self.duration > 0 else ""
+        rtf = f", RTF {self.sim_time / wall:.2f}" if wall > 0 else ""
+        print(f"stance-graph: sim {self.sim_time:.2f}{total} s, wall {wall:.1f} s{rtf} ({self.state or 'starting'})",
+              flush=True)
+
+    def recorder_ready(self) -> bool:
+        """The recorder's subscriptions are on the graph and every one of them has a publisher."""
+        node = self.node
+        try:
+            subs = node.get_subscriber_names_and_types_by_node(RECORDER_NODE, "/")
+        except Exception:   # the recorder is not discovered yet
+            return False
+        topics = [name for name, _types in subs]
+        if not topics:
+            return False
+        # topics of the plant and the controller must have their publisher; others (a user's
+        # extra topic, the evaluator's metrics) may appear later
+        return all(node.count_publishers(t) > 0 for t in topics if t in self.graph_topics)
+
+    def start_episode(self, timeout: float) -> str:
+        """Call /stance/plant/start; returns the plant's answer (raises TimeoutError)."""
+        from std_srvs.srv import Trigger
+
+        cli = self.node.create_client(Trigger, self.rc.SRV_START)
+        end = time.monotonic() + timeout
+        while not cli.service_is_ready():
+            if time.monotonic() > end:
+                raise TimeoutError(f"{self.rc.SRV_START} not available within {timeout:g} s")
+            self.ex.spin_once(timeout_sec=0.05)
+        fut = cli.call_async(Trigger.Request())
+        while not fut.done():
+            if time.monotonic() > end:
+                raise TimeoutError(f"{self.rc.SRV_START} did not answer within {timeout:g} s")
+            self.ex.spin_once(timeout_sec=0.05)
+        res = fut.result()
+        if not res.success:
+            raise RuntimeError(f"{self.rc.SRV_START} refused: {res.message}")
+        return res.message
+
+    def close(self) -> None:
+        import rclpy
+
+        self.ex.remove_node(self.node)
+        self.node.destroy_node()
+        self.ex.shutdown(timeout_sec=1.0)
+        rclpy.try_shutdown(context=self.ctx)
+
+
 def _parse(argv):
     p = argparse.ArgumentParser(prog="stance-graph", description=__doc__.splitlines()[0])
     p.add_argument("--preset", default="", help="preset YAML (initial state and controller values)")
@@ -71,9 +221,13 @@ def _parse(argv):
     p.add_argument("--real-time-factor", type=float, default=0.0, help="0 = as fast as possible")
     p.add_argument("--excitation-timeout", type=float, default=10.0, help="wall s")
     p.add_argument("--display-decimation", type=int, default=1)
-    p.add_argument("--record", action="store_true", help="also run stance-record")
+    p.add_argument("--record", nargs="?", const="", default=None, metavar="BAG_DIR",
+                   help="also run stance-record, writing BAG_DIR (must not exist; "
+                        "default stance_bag_<date>_<time> in the working directory)")
     p.add_argument("--record-arg", action="append", default=[],
                    help="extra argument for stance-record (repeatable)")
+    p.add_argument("--record-wait", type=float, default=60.0,
+                   help="wall s to wait for the recorder to subscribe before giving up")
     p.add_argument("--plant-param", action="append", default=[], metavar="NAME:=VALUE",
                    help="extra plant parameter (repeatable)")
     p.add_argument("--controller-param", action="append", default=[], metavar="NAME:=VALUE",
@@ -81,21 +235,32 @@ def _parse(argv):
     p.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID for all processes")
     p.add_argument("--wall-limit", type=float, default=3600.0, help="give up after this many wall s")
     p.add_argument("--grace", type=float, default=5.0, help="s between SIGINT and SIGTERM")
+    p.add_argument("--progress", type=float, default=5.0,
+                   help="print sim time / wall time every this many wall s (0 = off)")
     return p.parse_args(argv)
 
 
 def main(argv: list[str] | None = None) -> int:
     args = _parse(sys.argv[1:] if argv is None else argv)
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     env = dict(os.environ)
-    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     if args.domain_id is not None:
         env["ROS_DOMAIN_ID"] = str(args.domain_id)
     if args.preset and not os.path.isfile(args.preset):
         print(f"error: preset: file {args.preset!r} not found", file=sys.stderr)
         return 2
+    record = args.record is not None
+    if record and args.record and os.path.exists(args.record):
+        print(f"error: --record: {args.record!r} already exists (the recorder creates a new bag "
+              f"directory)", file=sys.stderr)
+        return 2
+    if record and args.record:
+        os.makedirs(os.path.dirname(os.path.abspath(args.record)), exist_ok=True)
     plant_p = {"duration": args.duration, "real_time_factor": args.real_time_factor,
                "excitation_timeout": args.excitation_timeout, "exit_on_end": True,
                "display_decimation": args.display_decimation}
+    if record:
+        plant_p["autostart"] = False   # started by us once the recorder listens
     ctrl_p: dict = {}
     if args.preset:
         plant_p["preset"] = os.path.abspath(args.preset)
@@ -108,11 +273,14 @@ def main(argv: list[str] | None = None) -> int:
             ctrl_cmd.append("--ros-args")
         ctrl_cmd += [x for kv in args.controller_param for x in ("-p", kv)]
     procs: list[subprocess.Popen] = []
+    recorder: subprocess.Popen | None = None
     result: dict = {}
+    failed = False
+    monitor = GraphMonitor(args.domain_id, args.progress, args.duration)
     try:
-        if args.record:
-            procs.append(subprocess.Popen([sys.executable, "-m", "stance_eval.recorder_node"]
-                                          + args.record_arg, env=env))
+        if record:
+            recorder = subprocess.Popen(recorder_command(args.record or None, args.record_arg), env=env)
+            procs.append(recorder)
         procs.append(subprocess.Popen(ctrl_cmd, env=env))
         plant = subprocess.Popen(plant_cmd, env=env, stdout=subprocess.PIPE, text=True)
         procs.append(plant)
@@ -127,20 +295,54 @@ def main(argv: list[str] | None = None) -> int:
         t = threading.Thread(target=relay, daemon=True)
         t.start()
         deadline = time.monotonic() + args.wall_limit
+
+        def others_failed() -> bool:
+            return any(p.poll() not in (None, 0) for p in procs if p is not plant)
+
+        if record:
+            wait_end = time.monotonic() + args.record_wait
+            while not monitor.recorder_ready():
+                if plant.poll() is not None or others_failed() or time.monotonic() > wait_end:
+                    raise RuntimeError("the recorder did not subscribe to the plant's topics within "
+                                       f"{args.record_wait:g} s" if time.monotonic() > wait_end
+                                       else "a graph process exited before the episode started")
+                monitor.spin(0.1)
+            monitor.spin(0.5)   # endpoint matching in the other processes follows discovery
+            print(f"stance-graph: recorder subscribed; starting the episode "
+                  f"({monitor.start_episode(30.0)})", flush=True)
         while plant.poll() is None:
-            if any(p.poll() not in (None, 0) for p in procs if p is not plant):
+            if others_failed():
                 print("error: a graph process exited early", file=sys.stderr)
+                failed = True
                 break
             if time.monotonic() > deadline:
                 print("error: wall-time limit reached", file=sys.stderr)
+                failed = True
                 break
-            time.sleep(0.1)
+            monitor.spin(0.1)
         t.join(timeout=2.0)
+        if result and args.progress > 0:
+            monitor.print_progress()
+        if recorder is not None and recorder.poll() is None and not failed:
+            # let the recorder take everything still queued before SIGINT closes the bag
+            if not wait_idle(recorder, timeout=max(30.0, 2.0 * args.duration)):
+                print("warning: the recorder was still busy when stopped", file=sys.stderr)
     except KeyboardInterrupt:
-        pass
+        failed = True
+    except (RuntimeError, TimeoutError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        failed = True
     finally:
-        stop_processes(procs, args.grace)
-    if not result:
+        # the recorder last: it closes the bag on SIGINT
+        others = [p for p in procs if p is not recorder]
+        stop_processes(others, args.grace)
+        if recorder is not None:
+            stop_processes([recorder], max(args.grace, 30.0))
+        monitor.close()
+    if recorder is not None and recorder.returncode != 0:
+        print(f"error: the recorder exited with code {recorder.returncode}", file=sys.stderr)
+        return 1
+    if failed or not result:
         return 1
     return 1 if result.get("reason") == "controller_timeout" else 0
 

@@ -6,6 +6,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import pathlib
 import sys
 
@@ -47,7 +48,12 @@ def main(argv: list[str] | None = None) -> int:
             from .report import write_report
             out = pathlib.Path(args.out) if args.out else pathlib.Path(str(pathlib.Path(args.path)).rstrip("/") + "_report")
             files = write_report(rec, out, window=window, emg_ranges=args.emg_ranges, side=args.side,
-                                 paper_uff=args.paper_uff)
+                                 paper_uff=args.paper_uff, fallback_whole=True)
+            fb = json.loads((out / "metrics.json").read_text()).get("window_fallback")
+            if fb:
+                print(f"stance-eval: warning: the window {fb['requested_s'][0]:g}–{fb['requested_s'][1]:g} s "
+                      f"is not in the recording; the report analyses the whole recording instead",
+                      file=sys.stderr)
             for f in files.values():
                 print(f)
     except (BagFormatError, ValueError, FileNotFoundError) as exc:

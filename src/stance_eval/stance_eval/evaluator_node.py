@@ -13,17 +13,21 @@ the episode), side ('r' | 'l' | 'both'), emg_ranges (YAML path, '' = shipped).
 """
 from __future__ import annotations
 
+import math
+import os
 import sys
 
 import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PointStamped, Vector3Stamped
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
+from . import emg
 from .bagio import StanceRecording, Stream
 from .evaluate import evaluate
 from .jsonutil import dumps
@@ -44,6 +48,8 @@ class EvaluatorNode(Node):
         self.declare_parameter("window", [30.0, 60.0])
         self.declare_parameter("side", "r")
         self.declare_parameter("emg_ranges", "")
+        self.check_parameters({})   # ValueError naming the parameter
+        self.add_on_set_parameters_callback(self._on_set_parameters)
         self.pub = self.create_publisher(String, METRICS_TOPIC, 10)
         self.last_metrics: dict | None = None
         self._reset()
@@ -53,6 +59,42 @@ class EvaluatorNode(Node):
         for topic, key in (("/joint_states", "joints"), ("/stance/activation", "activation")):
             self.create_subscription(JointState, topic, lambda m, key=key: self._js(key, m), _qos_profile(topic))
         self.create_subscription(DiagnosticStatus, "/stance/status", self._status, _qos_profile("/stance/status"))
+
+    def check_parameters(self, changes: dict) -> dict:
+        """Current values with ``changes`` applied, validated; ValueError names the parameter."""
+        names = ("duration", "window", "side", "emg_ranges")
+        v = {n: changes[n] if n in changes else self.get_parameter(n).value for n in names}
+        dur = v["duration"]
+        if isinstance(dur, bool) or not isinstance(dur, (int, float)) or not math.isfinite(dur) or dur < 0:
+            raise ValueError(f"duration: must be >= 0 s of sim time (0 = evaluate on failure only), got {dur!r}")
+        w = v["window"]
+        try:
+            w = [float(x) for x in w]
+        except (TypeError, ValueError):
+            raise ValueError(f"window: must be two numbers [t0, t1] in s, got {w!r}") from None
+        if len(w) != 2 or not all(math.isfinite(x) for x in w) or w[0] < 0 or not w[0] < w[1]:
+            raise ValueError(f"window: must be [t0, t1] s with 0 <= t0 < t1, got {w!r}")
+        if v["side"] not in ("r", "l", "both"):
+            raise ValueError(f"side: must be 'r', 'l' or 'both', got {v['side']!r}")
+        path = v["emg_ranges"]
+        if not isinstance(path, str):
+            raise ValueError(f"emg_ranges: must be a file path ('' = the shipped ranges), got {path!r}")
+        if path:
+            if not os.path.isfile(path):
+                raise ValueError(f"emg_ranges: file {path!r} not found")
+            try:
+                emg.load_ranges(path)
+            except Exception as exc:
+                raise ValueError(f"emg_ranges: {exc}") from None
+        v["duration"], v["window"] = float(dur), w
+        return v
+
+    def _on_set_parameters(self, params) -> SetParametersResult:
+        try:
+            self.check_parameters({p.name: p.value for p in params if p.name != "use_sim_time"})
+        except ValueError as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        return SetParametersResult(successful=True)
 
     def _reset(self, episode: str | None = None) -> None:
         self.episode = episode

@@ -20,12 +20,14 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import math
 import signal
 import struct
 import sys
 import threading
 
 import rclpy
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -67,12 +69,11 @@ class RecorderNode(Node):
         self.declare_parameter("duration", float(duration or 0.0))
         self.declare_parameter("discover", True if discover is None else bool(discover))
         gp = self.get_parameter
-        self.output = gp("output").value
-        self.duration = float(gp("duration").value)
-        if self.duration < 0:
-            raise ValueError(f"duration: must be >= 0 s (0 = no limit), got {self.duration}")
-        self.discover = bool(gp("discover").value)
-        self.writer = BagWriter(self.output, gp("storage").value)
+        v = self.check_parameters({})   # ValueError naming the parameter
+        self.output = v["output"]
+        self.duration = v["duration"]
+        self.discover = v["discover"]
+        self.writer = BagWriter(self.output, v["storage"])
         self.latest_clock_ns: int | None = None
         self.first_clock_ns: int | None = None
         self.done = threading.Event()
@@ -82,9 +83,57 @@ class RecorderNode(Node):
         self._types: dict[str, str] = {}
         for t in gp("topics").value:
             self._subscribe(t, CONTRACT_TOPICS.get(t))
-        if self.discover:
-            self._timer = self.create_timer(1.0, self._discover)
+        self._timer = self.create_timer(1.0, self._discover) if self.discover else None
+        self.add_on_set_parameters_callback(self._on_set_parameters)
         self.get_logger().info(f"recording {len(self._subs)} topics to {self.output} ({self.writer.storage})")
+
+    # -- parameters ---------------------------------------------------------------------------
+    #: Fixed once the bag is open: changing them would need a new bag.
+    FIXED_WHILE_RECORDING = ("output", "storage", "topics")
+
+    def check_parameters(self, changes: dict) -> dict:
+        """Current values with ``changes`` applied, validated; ValueError names the parameter."""
+        names = ("output", "storage", "topics", "duration", "discover")
+        v = {n: changes[n] if n in changes else self.get_parameter(n).value for n in names}
+        if not isinstance(v["output"], str) or not v["output"]:
+            raise ValueError(f"output: must be a non-empty directory path, got {v['output']!r}")
+        if v["storage"] not in ("mcap", "sqlite3"):
+            raise ValueError(f"storage: must be 'mcap' or 'sqlite3', got {v['storage']!r}")
+        topics = v["topics"]
+        if isinstance(topics, str) or not all(isinstance(t, str) and t.startswith("/") for t in topics or []) \
+                or not topics:
+            raise ValueError(f"topics: must be a non-empty list of absolute topic names, got {topics!r}")
+        dur = v["duration"]
+        if isinstance(dur, bool) or not isinstance(dur, (int, float)) or not math.isfinite(dur) or dur < 0:
+            raise ValueError(f"duration: must be >= 0 s of sim time (0 = no limit), got {dur!r}")
+        if not isinstance(v["discover"], bool):
+            raise ValueError(f"discover: must be a bool, got {v['discover']!r}")
+        v["duration"] = float(dur)
+        v["topics"] = list(topics)
+        return v
+
+    def _on_set_parameters(self, params) -> SetParametersResult:
+        changes = {p.name: p.value for p in params if p.name != "use_sim_time"}
+        for name in self.FIXED_WHILE_RECORDING:
+            if name in changes and changes[name] != self.get_parameter(name).value:
+                return SetParametersResult(
+                    successful=False,
+                    reason=f"{name}: cannot change while recording (the bag {self.output} is open); "
+                           f"start a new recorder instead")
+        try:
+            v = self.check_parameters(changes)
+        except ValueError as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        with self._lock:
+            self.duration = v["duration"]
+        if v["discover"] != self.discover:
+            self.discover = v["discover"]
+            if self.discover and self._timer is None:
+                self._timer = self.create_timer(1.0, self._discover)
+            elif not self.discover and self._timer is not None:
+                self.destroy_timer(self._timer)
+                self._timer = None
+        return SetParametersResult(successful=True)
 
     # -- subscriptions ------------------------------------------------------------------------
     def _subscribe(self, topic: str, msgtype: str | None) -> None:

@@ -121,6 +121,11 @@ def render_markdown(res: dict, figures: list[str], paper_uff: float = 2.07) -> s
     L.append(f"- Recording: {res['time_span_s'][0]:.3f}–{res['time_span_s'][1]:.3f} s sim time, {res['n_samples']} CoM samples.")
     L.append("- Episode: " + (f"**failed** at {st['fail_time_s']:.3f} s ({st['fail_reason']})." if st["failed"] else "no failure reported."))
     win = s["window"]
+    fb = res.get("window_fallback")
+    if fb:
+        L.append(f"- **The requested analysis window {fb['requested_s'][0]:g}–{fb['requested_s'][1]:g} s is not in "
+                 f"this recording ({fb['reason']}); the whole recording is analysed instead. The results are "
+                 f"not comparable to the paper's 30–60 s window.**")
     L.append(f"- Analysis window {win['used'][0]:.2f}–{win['used'][1]:.2f} s (requested {win['requested'][0]:g}–{win['requested'][1]:g} s"
              + ("" if win["complete"] else "; **recording shorter than the requested window, results not comparable to the paper's 30–60 s**") + ").")
     L.append(f"- Paper column used for comparison: ‖u_ff‖ = {tab['u_ff_norms'][col]:.2f} (Jiang 2016 Tables 3–5 hold 8 columns; all are in metrics.json's source data/paper_tables.yaml).")
@@ -196,11 +201,23 @@ def render_markdown(res: dict, figures: list[str], paper_uff: float = 2.07) -> s
 
 
 def write_report(rec: StanceRecording, out: str | pathlib.Path, window=metrics.DEFAULT_WINDOW,
-                 emg_ranges=None, side: str = "r", paper_uff: float = 2.07) -> dict[str, pathlib.Path]:
-    """Evaluate ``rec`` and write report.md, metrics.json and the figures into ``out``."""
+                 emg_ranges=None, side: str = "r", paper_uff: float = 2.07,
+                 fallback_whole: bool = False) -> dict[str, pathlib.Path]:
+    """Evaluate ``rec`` and write report.md, metrics.json and the figures into ``out``.
+
+    ``fallback_whole``: when the requested window holds no data (a recording shorter than its
+    start), analyse the whole recording instead and say so in the report and in metrics.json
+    (``window_fallback``); otherwise that raises ValueError naming ``window``."""
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    res = evaluate(rec, window=window, emg_ranges=emg_ranges, side=side)
+    try:
+        res = evaluate(rec, window=window, emg_ranges=emg_ranges, side=side)
+    except ValueError as exc:
+        if not (fallback_whole and window is not None and str(exc).startswith("window:")):
+            raise
+        res = evaluate(rec, window=None, emg_ranges=emg_ranges, side=side)
+        res["window_fallback"] = {"requested_s": [float(window[0]), float(window[1])],
+                                  "used": "whole recording", "reason": str(exc)}
     figs = _figures(rec, res, out)
     (out / "metrics.json").write_text(dumps(res) + "\n")
     (out / "report.md").write_text(render_markdown(res, figs, paper_uff))

@@ -12,10 +12,11 @@ Episode row layout (P = 294, all SI, joint order ``stance_sim.model.JOINT_NAMES`
     [14:84]   initial_activation         [84:154]  u_ff
     [154:224] kp                          [224:294] kd
 
-Episode header layout (H = 11): duration s, dt s, control_period s, tau_fb s, tau_trans s,
+Episode header layout (H = 12): duration s, dt s, control_period s, tau_fb s, tau_trans s,
 tendon (0 = compliant, 1 = rigid), window t1 s (nan = none), window t2 s, stop_on_failure (0/1),
 model muscle set (0 = gait2392, 1 = toy), failure spheres (−1 = the plant's default heel and toe
-spheres; otherwise a bit mask over the model's sphere order, 0 = none: only the CoM event).
+spheres; otherwise a bit mask over the model's sphere order, 0 = none: only the CoM event),
+limit forces (−1 = the model card's enabled ones, 0 = none, 1 = all of the card's).
 
 Episode result layout (R = 81): t_fail s, failed (0/1), j_fail, j_stability rad·s,
 mean_activation (70; nan without a window), final_posture (7, rad). The failure reasons
@@ -35,7 +36,7 @@ import numpy as np
 N_MUSCLES = 70
 N_JOINTS = 7
 EPISODE_P = 2 * N_JOINTS + 4 * N_MUSCLES
-EPISODE_H = 11
+EPISODE_H = 12
 EPISODE_R = 4 + N_MUSCLES + N_JOINTS
 TENDONS = ("compliant", "rigid")
 MUSCLE_SETS = ("gait2392", "toy")
@@ -65,6 +66,9 @@ def unpack_episode_rows(rows: np.ndarray) -> dict[str, np.ndarray]:
     return {n: rows[:, o[i]:o[i + 1]].copy() for i, n in enumerate(names)}
 
 
+_LIMIT_CODES = {None: -1.0, False: 0.0, True: 1.0}
+
+
 def sphere_mask(names: Any, sphere_names: Any = None) -> float:
     """Header code of ``EpisodeConfig.failure_spheres``: −1 for None, else a bit mask over ``sphere_names``."""
     if names is None:
@@ -90,7 +94,7 @@ def mask_spheres(code: float, sphere_names: Any) -> tuple[str, ...] | None:
 
 
 def pack_episode_header(config: Any, muscle_set: str = "gait2392", sphere_names: Any = None) -> np.ndarray:
-    """Pack an ``EpisodeConfig`` (plus the model's muscle set) into the (11,) header."""
+    """Pack an ``EpisodeConfig`` (plus the model's muscle set) into the (12,) header."""
     if config.tendon not in TENDONS:
         raise ValueError(f"EpisodeConfig.tendon must be one of {TENDONS}, got {config.tendon!r}")
     if muscle_set not in MUSCLE_SETS:
@@ -102,7 +106,8 @@ def pack_episode_header(config: Any, muscle_set: str = "gait2392", sphere_names:
     return np.array([config.duration, config.dt, config.control_period, config.tau_fb, config.tau_trans,
                      TENDONS.index(config.tendon), t1, t2, float(bool(config.stop_on_failure)),
                      MUSCLE_SETS.index(muscle_set),
-                     sphere_mask(getattr(config, "failure_spheres", None), sphere_names)], dtype=float)
+                     sphere_mask(getattr(config, "failure_spheres", None), sphere_names),
+                     _LIMIT_CODES[getattr(config, "limit_forces", None)]], dtype=float)
 
 
 def unpack_episode_header(header: np.ndarray) -> tuple[dict[str, Any], str]:
@@ -117,7 +122,8 @@ def unpack_episode_header(header: np.ndarray) -> tuple[dict[str, Any], str]:
     window = None if math.isnan(h[6]) else (float(h[6]), float(h[7]))
     kw = dict(duration=float(h[0]), dt=float(h[1]), control_period=float(h[2]), tau_fb=float(h[3]),
               tau_trans=float(h[4]), tendon=TENDONS[int(h[5])], activation_window=window,
-              record_every=0, stop_on_failure=bool(h[8]), failure_spheres_code=float(h[10]))
+              record_every=0, stop_on_failure=bool(h[8]), failure_spheres_code=float(h[10]),
+              limit_forces={-1: None, 0: False, 1: True}[int(h[11])])
     return kw, MUSCLE_SETS[int(h[9])]
 
 

@@ -28,20 +28,53 @@ def default_suffix() -> str:
     return f"{host}_{os.getpid()}"
 
 
+def check_nthread(value: Any) -> int:
+    """The ``nthread`` parameter: int >= 0 (0 = the plant's default, min(rows, 2)); ValueError names it."""
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise ValueError(f"nthread: must be an integer >= 0 (0 = automatic: min(rows, 2) threads), got {value!r}")
+    return value
+
+
 class EpisodeWorker:
     """Wraps a node: request callback → kernel → response. ``exit_after`` is fault injection:
-    after answering that many requests the worker leaves the graph (without answering) on the next one."""
+    after answering that many requests the worker leaves the graph (without answering) on the next one.
+
+    ROS parameter ``nthread`` (int, 0 = automatic): MuJoCo batch threads of the episode kernel,
+    applied from the next request; ``nthread`` given here is its default."""
 
     def __init__(self, node: Any, kernels: dict[str, Callable[[np.ndarray, np.ndarray], np.ndarray]],
-                 exit_after: int | None = None) -> None:
+                 exit_after: int | None = None, nthread: int | None = None) -> None:
+        from rcl_interfaces.msg import ParameterDescriptor
         from std_msgs.msg import Float64MultiArray
         self.node = node
         self.kernels = kernels
         self.exit_after = exit_after
         self.answered = 0
         self.leave_requested = False
+        default = check_nthread(0 if nthread is None else nthread)
+        node.declare_parameter("nthread", default, ParameterDescriptor(
+            description="MuJoCo batch threads of the episode kernel (0 = automatic: min(rows, 2)); "
+                        "applies from the next request"))
+        self._apply_nthread(check_nthread(node.get_parameter("nthread").value))
+        node.add_on_set_parameters_callback(self._on_set_parameters)
         self.pub = node.create_publisher(Float64MultiArray, "~/response", worker_qos())
         self.sub = node.create_subscription(Float64MultiArray, "~/request", self._on_request, worker_qos())
+
+    def _apply_nthread(self, n: int) -> None:
+        for k in self.kernels.values():
+            if hasattr(k, "nthread"):
+                k.nthread = n or None
+
+    def _on_set_parameters(self, params: list) -> Any:
+        from rcl_interfaces.msg import SetParametersResult
+        for p in params:
+            if p.name == "nthread":
+                try:
+                    n = check_nthread(p.value)
+                except ValueError as exc:
+                    return SetParametersResult(successful=False, reason=str(exc))
+                self._apply_nthread(n)
+        return SetParametersResult(successful=True)
 
     def _on_request(self, msg: Any) -> None:
         from . import ros_wire
@@ -81,7 +114,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--suffix", default=None, help="node name suffix (default <host>_<pid>)")
     ap.add_argument("--kernels", default="episode,analytic", help="comma-separated kernels offered")
     ap.add_argument("--model", default=None, help="model card path (default: stance_sim.model's default)")
-    ap.add_argument("--nthread", type=int, default=None, help="threads for the batched plant")
+    ap.add_argument("--nthread", type=int, default=None,
+                    help="threads for the batched plant (default of the ROS parameter nthread; 0/unset = automatic)")
     ap.add_argument("--exit-after", type=int, default=None,
                     help="fault injection for tests: leave the graph instead of answering request N+1")
     args, ros_args = ap.parse_known_args(argv if argv is not None else sys.argv[1:])
@@ -90,7 +124,8 @@ def main(argv: list[str] | None = None) -> int:
     rclpy.init(args=["--ros-args", *ros_args] if ros_args and ros_args[0] != "--ros-args" else (ros_args or None))
     node = rclpy.create_node(WORKER_PREFIX + (args.suffix or default_suffix()))
     worker = EpisodeWorker(node, build_kernels([k for k in args.kernels.split(",") if k],
-                                               args.model, args.nthread), exit_after=args.exit_after)
+                                               args.model, args.nthread), exit_after=args.exit_after,
+                           nthread=args.nthread)
     ex = SingleThreadedExecutor()
     ex.add_node(node)
     node.get_logger().info(f"ready: kernels {sorted(worker.kernels)}")
