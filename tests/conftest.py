@@ -13,6 +13,28 @@ TOY_OSIM = OSIM_DIR / "ToyLandingModel.osim"
 GAIT_OSIM = OSIM_DIR / "gait2392_millard2012muscle.osim"
 
 
+#: Importing opensim rewrites LD_LIBRARY_PATH (its own library folder and PATH entries first) and
+#: sets SIMBODY_HOME; subprocesses started afterwards would then load OpenSim's bundled libraries
+#: before ROS's and fail to import rclpy. The variables are restored after every test (the
+#: libraries opensim loaded stay loaded in this process, so it keeps working).
+_ENV_GUARDED = ("LD_LIBRARY_PATH", "SIMBODY_HOME")
+_ENV_AT_START = {k: os.environ.get(k) for k in _ENV_GUARDED}
+
+
+def restore_library_environment() -> None:
+    for key, value in _ENV_AT_START.items():
+        if value is None:
+            os.environ.pop(key, None)
+        else:
+            os.environ[key] = value
+
+
+@pytest.fixture(autouse=True)
+def _library_environment_guard():
+    yield
+    restore_library_environment()
+
+
 def require_reference() -> None:
     """Skip the calling test when the OpenSim reference models are not beside the repository."""
     if not (TOY_OSIM.exists() and GAIT_OSIM.exists()):
@@ -25,6 +47,8 @@ def require_opensim():
         import opensim  # noqa: F401
     except Exception as exc:  # pragma: no cover - depends on the environment
         pytest.skip(f"opensim (test oracle) not importable: {exc}")
+    finally:
+        restore_library_environment()
     return opensim
 
 

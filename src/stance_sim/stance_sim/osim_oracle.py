@@ -33,10 +33,25 @@ def removed_forces(model: StanceModel) -> tuple[str, ...]:
 
 
 def _osim():
+    """Import opensim without letting it rewrite this process's library environment.
+
+    The opensim package prepends its own folder (and PATH entries) to LD_LIBRARY_PATH and sets
+    SIMBODY_HOME on import; child processes started later (ROS nodes) would then load OpenSim's
+    bundled libraries first and fail. The variables are restored once the import has loaded them.
+    """
+    import os  # noqa: PLC0415
+
+    saved = {k: os.environ.get(k) for k in ("LD_LIBRARY_PATH", "SIMBODY_HOME")}
     try:
         import opensim  # noqa: PLC0415
     except Exception as exc:  # pragma: no cover - environment dependent
         raise ModelError(f"opensim cannot be imported: {exc}") from exc
+    finally:
+        for key, value in saved.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
     return opensim
 
 
