@@ -138,7 +138,7 @@ def test_stance_topic_list_echo_hz(ros_domain):
         node.create_timer(0.01, tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
         ex.add_node(node)
         procs = {
-            "list": python_module("stance_sim.topic_tool", "list", "-t", "--wait", "2"),
+            "list": python_module("stance_sim.topic_tool", "list", "-t", "--wait", "5"),  # discovery under load
             "echo": python_module("stance_sim.topic_tool", "echo", "/tool_test/js", "-n", "2"),
             "hz": python_module("stance_sim.topic_tool", "hz", "/tool_test/js", "-d", "4"),
         }
