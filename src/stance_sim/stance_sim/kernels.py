@@ -136,6 +136,27 @@ def _value_slope(tab, par, k, x):
     return v, d
 
 
+@_jit
+def _residual(tab, par, x, ac, L, xp, inv_lo, inv_ls, h2, kv, beta):
+    """Backward-Euler fibre residual g(x) (normalised force) and dg/dx (1/m) for one muscle
+    (MillardMuscles._residual): fibre length x [m], activation ac, MT length L [m], previous
+    fibre length xp [m]; inv_lo = 1/l_o, inv_ls = 1/l_s, h2 = (l_o sin α_o)², kv = 1/(l_o v_max dt)."""
+    lm = x * inv_lo
+    fl, dfl = _value_slope(tab, par, _L, lm)
+    fpe, dfpe = _value_slope(tab, par, _PE, lm)
+    s = np.sqrt(x * x - h2)
+    cos = s / x
+    ft, dft = _value_slope(tab, par, _T, (L - s) * inv_ls)
+    vhat = (x - xp) * kv
+    fv, dfv = _value_slope(tab, par, _V, vhat)
+    afl = ac * fl
+    fm = afl * fv + fpe + beta * vhat
+    dfm = (ac * dfl * fv + dfpe) * inv_lo + (afl * dfv + beta) * kv
+    g = fm * cos - ft
+    dg = cos * dfm + fm * h2 / (x * x * s) + dft * inv_ls / cos
+    return g, dg
+
+
 def muscle_tables(fT, fPE, fL, fV) -> tuple[np.ndarray, np.ndarray]:
     """Stack the tendon, passive, active and velocity CurveTables: (4, n, 8) coefficients, (4, 3) params."""
     packs = [curve_pack(t) for t in (fT, fPE, fL, fV)]
@@ -219,21 +240,7 @@ def muscle_step_compliant(L, a, xp, xpp, cm, tab, par, beta, inv_dt, a_min, tol,
                 inv_ls = cm[2, j]
                 h2 = cm[3, j]
                 kv = cm[6, j]
-                # ---- residual (MillardMuscles._residual, backward-Euler branch)
-                lm = x * inv_lo
-                fl, dfl = _value_slope(tab, par, _L, lm)
-                fpe, dfpe = _value_slope(tab, par, _PE, lm)
-                s = np.sqrt(x * x - h2)
-                cos = s / x
-                ft, dft = _value_slope(tab, par, _T, (L[b, j] - s) * inv_ls)
-                vhat = (x - xp[b, j]) * kv
-                fv, dfv = _value_slope(tab, par, _V, vhat)
-                afl = ac * fl
-                fm = afl * fv + fpe + beta * vhat
-                dfm = (ac * dfl * fv + dfpe) * inv_lo + (afl * dfv + beta) * kv
-                g = fm * cos - ft
-                dg = cos * dfm + fm * h2 / (x * x * s) + dft * inv_ls / cos
-                # ----
+                g, dg = _residual(tab, par, x, ac, L[b, j], xp[b, j], inv_lo, inv_ls, h2, kv, beta)
                 if it < fixed_iters:
                     xb[e - e0] = _fmin(_fmax(x - g / dg, cm[5, j]), hib[e - e0])
                 else:
@@ -297,21 +304,7 @@ def muscle_step_compliant(L, a, xp, xpp, cm, tab, par, beta, inv_dt, a_min, tol,
                 inv_ls = cm[2, j]
                 h2 = cm[3, j]
                 kv = cm[6, j]
-                # ---- residual (same as above)
-                lm = x * inv_lo
-                fl, dfl = _value_slope(tab, par, _L, lm)
-                fpe, dfpe = _value_slope(tab, par, _PE, lm)
-                s = np.sqrt(x * x - h2)
-                cos = s / x
-                ft, dft = _value_slope(tab, par, _T, (L[b, j] - s) * inv_ls)
-                vhat = (x - xp[b, j]) * kv
-                fv, dfv = _value_slope(tab, par, _V, vhat)
-                afl = ac * fl
-                fm = afl * fv + fpe + beta * vhat
-                dfm = (ac * dfl * fv + dfpe) * inv_lo + (afl * dfv + beta) * kv
-                g = fm * cos - ft
-                dg = cos * dfm + fm * h2 / (x * x * s) + dft * inv_ls / cos
-                # ----
+                g, dg = _residual(tab, par, x, ac, L[b, j], xp[b, j], inv_lo, inv_ls, h2, kv, beta)
                 bg[q] = g
                 bdg[q] = dg
                 done = (np.abs(g) <= tol) or ((a_hi[q] - a_lo[q]) <= 1e-15 * a_hi[q])
