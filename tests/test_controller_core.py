@@ -122,7 +122,7 @@ def test_controller_formula_without_delay():
     Ld = rng.normal(0, 0.1, L0.shape)
     ctrl.reset(L0)
     u = ctrl.step(L, Ld)
-    expected = ctrl.u_ff + ctrl.kp * (L - L0) / L0 + ctrl.kd * Ld / ctrl.v_max
+    expected = np.clip(ctrl.u_ff + ctrl.kp * (L - L0) / L0 + ctrl.kd * Ld / ctrl.v_max, 0.01, 1.0)
     assert np.allclose(u, expected, rtol=1e-14, atol=0)
 
 
@@ -161,11 +161,13 @@ def test_future_path_bit_identical_to_step_path():
         assert np.array_equal(u, expected), k
 
 
-def test_controller_does_not_clip_and_validates():
+def test_controller_clips_to_activation_bounds_and_validates():
     ctrl, L0, _ = _controller(tau_fb=0.0, tau_trans=0.0)
     ctrl.reset(L0)
-    u = ctrl.step(L0 * 0.5, np.zeros_like(L0) - 5.0)
-    assert np.any(u < 0.0)             # the activation model clips, not the controller
+    low = ctrl.step(L0 * 0.5, np.zeros_like(L0) - 5.0)    # PD far below 0
+    high = ctrl.step(L0 * 1.5, np.zeros_like(L0) + 5.0)   # PD far above 1
+    assert low.min() == 0.01 and high.max() == 1.0         # clipped to [a_min, 1]
+    assert (low == 0.01).any() and (high == 1.0).any()
     with pytest.raises(ValueError, match="tau|divide"):
         _controller(tau_fb=0.04, period=0.0003)
     with pytest.raises(ValueError, match="L0"):

@@ -8,6 +8,12 @@ initial lengths at zero velocity), and the plant advances t_k → t_{k+1} with i
 Objective terms (paper Eq 16–18):
     J_fail      = (T_simu − T_fail) / T_fail
     J_stability = Σ_n ∫_0^{T_fail} |q_n(t) − q_n(0)| dt        (rad·s, rectangle rule per tick)
+    J           = 5e5·J_fail + 50·J_stability                  (Eq 16, a term whose square is
+                                                                 below 1e-6 counts as 0)
+
+Feed-forward summaries per episode: ``uff_norm`` = ‖u_ff‖ = Σ_m c_m² over the 70 muscles of the
+spec's u_ff (the paper's definition), and ``u_ff_eq15`` = the mean activation over the
+activation window (Eq 15), when a window is set.
 """
 from __future__ import annotations
 
@@ -47,8 +53,13 @@ class EpisodeConfig:
     failure_spheres: tuple[str, ...] | None = None
     #: coordinate limit forces: None → those the model card enables (knees, lumbar); False → none
     limit_forces: bool | None = None
+    #: recorded in EpisodeResult.seed for provenance. The simulation is deterministic and has no
+    #: noise source today, so the seed changes nothing in the result; it is reserved for noise.
+    seed: int | None = None
 
     def __post_init__(self) -> None:
+        if self.seed is not None and (isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer))):
+            raise ValueError(f"seed must be an integer or None, got {self.seed!r}")
         if not (self.duration > 0 and np.isfinite(self.duration)):
             raise ValueError(f"duration must be a positive number of seconds, got {self.duration}")
         for name in ("tau_fb", "tau_trans"):
@@ -113,6 +124,14 @@ class EpisodeResult:
     final_posture: np.ndarray
     trajectory: dict | None = None
     extra: dict = field(default_factory=dict)
+    #: (B,) Eq 16 cost 5e5·J_fail + 50·J_stability with the paper's clamp (see episode_cost)
+    j: np.ndarray | None = None
+    #: (B,) ‖u_ff‖ = Σ c² over the muscles of the spec's u_ff (dimensionless)
+    uff_norm: np.ndarray | None = None
+    #: (B,70) u_ff by Eq 15 (= mean_activation) when an activation window was set, else None
+    u_ff_eq15: np.ndarray | None = None
+    #: EpisodeConfig.seed (provenance only; see EpisodeConfig.seed)
+    seed: int | None = None
 
 
 def objective_terms(t_fail: np.ndarray, duration: float) -> np.ndarray:
@@ -121,6 +140,23 @@ def objective_terms(t_fail: np.ndarray, duration: float) -> np.ndarray:
     with np.errstate(divide="ignore"):
         j = (duration - t_fail) / np.maximum(t_fail, 1e-12)
     return np.where(t_fail >= duration, 0.0, j)
+
+
+def episode_cost(j_fail: np.ndarray, j_stability: np.ndarray) -> np.ndarray:
+    """Eq 16: J = 5e5·J_fail + 50·J_stability, a term whose square is below 1e-6 counting as 0.
+
+    The one implementation is ``stance_optimizer.gain_design.gain_cost`` (imported here, at call
+    time, so that importing this module does not load the optimizer).
+    """
+    from stance_optimizer.gain_design import gain_cost  # noqa: PLC0415
+
+    return gain_cost(j_fail, j_stability)
+
+
+def uff_norm(u_ff: np.ndarray) -> np.ndarray:
+    """‖u_ff‖ = Σ_m c_m² over the last axis (muscles) of ``u_ff`` (B,M) → (B,)."""
+    u = np.atleast_2d(np.asarray(u_ff, dtype=float))
+    return (u * u).sum(axis=1)
 
 
 def run_episodes(
@@ -203,4 +239,8 @@ def run_episodes(
         final_posture=s.q.copy(),
         trajectory=traj,
         extra={"L0": L0, "q0": q0},
+        j=episode_cost(j_fail, j_stab),
+        uff_norm=uff_norm(spec.u_ff),
+        u_ff_eq15=None if mean_act is None else mean_act.copy(),
+        seed=None if config.seed is None else int(config.seed),
     )
