@@ -9,7 +9,7 @@ subprocess. RTF = sim seconds / wall seconds; the graph's wall time runs from th
 (t = 0 published) to the episode end; direct mode is timed from its first to its last tick
 (plant construction excluded in both). Episodes stop at the failure event (the plant core stops
 integrating a fallen simulation), and graph and direct mode simulate exactly the same ticks.
-Two presets: 'delayed' (τ_fb = τ_trans = 20 ms; the plant streams 40 ticks ahead) and
+Two presets: 'delayed' (models/presets/default.yaml, τ_fb = τ_trans = 40 ms; the plant streams 80 ticks ahead) and
 'zero_delay' (a round trip per tick). The last line prints the ratios graph/direct.
 """
 from __future__ import annotations
@@ -28,13 +28,14 @@ REPO = pathlib.Path(__file__).resolve().parents[1]
 
 
 def make_presets(folder: pathlib.Path) -> dict[str, pathlib.Path]:
-    """The graph-test presets: 'delayed' (τ_fb = τ_trans = 20 ms: the streaming path) and
-    'zero_delay' (lockstep: one round trip per tick)."""
+    """'delayed': the shipped models/presets/default.yaml (τ_fb = τ_trans = 40 ms, stands: the
+    streaming path over the whole duration); 'zero_delay': the graph tests' zero-delay preset
+    (lockstep, one round trip per tick)."""
     sys.path.insert(0, str(REPO / "tests"))
     import ros_util
 
     paths = ros_util.write_presets(folder, ros_util.model())
-    return {"delayed": paths["falls"], "zero_delay": paths["stands"]}
+    return {"delayed": REPO / "models" / "presets" / "default.yaml", "zero_delay": paths["stands"]}
 
 
 def run_direct(preset: pathlib.Path, duration: float, reps: int) -> tuple[float, float]:

@@ -25,6 +25,8 @@ setup(
             "stance-pd-controller = stance_controller.pd_node:main",
             "graph = stance_controller.graph:main",
             "stance-graph = stance_controller.graph:main",
+            "episode = stance_controller.episode_cli:main",
+            "stance-episode = stance_controller.episode_cli:main",
         ],
     },
 )

@@ -1,0 +1,249 @@
+"""`stance-episode`: run one direct-mode episode on the plant core and print its summary.
+
+Modes (exactly one of ``--pd``, ``--preset``, ``--zero-excitation`` is required):
+
+* ``--pd P D``: u_ff = 0, initial activation 0 (the plant's 0.01 floor), gains ``pd_pattern(P, D)``
+  (the u_ff-calculation family of Eq 12–14); activation window 3–5 s (clipped to the duration
+  when it ends before 5 s, none when it is ≤ 3 s) → u_ff by Eq 15 and its Σc².
+* ``--preset FILE``: posture, u_ff, gains and delays of a preset; initial activation = u_ff;
+  ``--feedback-delay-ms`` / ``--transmission-delay-ms`` override the preset's delays.
+* ``--zero-excitation``: u_ff = 0, all gains 0 (the model collapses).
+
+Postures (``--posture``, 7 angles in degrees) use the OpenSim coordinate names and signs in
+``stance_sim.model.JOINT_NAMES`` order; they set both the initial and the objective posture.
+Output: T_fail (s), fail reason, J_fail, J_stability (rad·s), J (Eq 16), ‖u_ff‖ = Σc² and, when
+computed, u_ff by Eq 15. ``--json`` prints the same as strict JSON (non-finite numbers → null).
+``--out FILE.npz`` writes the decimated trajectory in the layout ``stance-eval`` reads
+(t (T,), com, cop, com_vel (T,1,3), q (T,1,7), activation (T,1,70), joint_names, muscle_names).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from stance_sim.errors import StanceError
+
+#: Activation window of the --pd mode (s), Eq 15.
+PD_WINDOW = (3.0, 5.0)
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="stance-episode", description=__doc__.splitlines()[0])
+    mode = p.add_mutually_exclusive_group(required=True)
+    mode.add_argument("--pd", nargs=2, type=float, metavar=("P", "D"),
+                      help="u_ff = 0, gains pd_pattern(P, D) (Eq 12–14); reports u_ff by Eq 15")
+    mode.add_argument("--preset", metavar="FILE", help="preset YAML (posture, u_ff, gains, delays)")
+    mode.add_argument("--zero-excitation", action="store_true", help="u_ff = 0 and all gains 0")
+    p.add_argument("--duration", type=float, default=5.0, help="simulated seconds (default 5)")
+    p.add_argument("--feedback-delay-ms", type=float, default=None,
+                   help="sensory delay τ_fb in ms (default 40, or the preset's)")
+    p.add_argument("--transmission-delay-ms", type=float, default=None,
+                   help="transmission delay τ_trans in ms (default 40, or the preset's)")
+    p.add_argument("--posture", nargs=7, type=float, metavar="DEG",
+                   help="7 joint angles in degrees, OpenSim signs, order " + ", ".join(_joint_names()))
+    p.add_argument("--failure-spheres", nargs="+", metavar="NAME", default=None,
+                   help="contact spheres whose lift-off ends the episode (default heel and toe "
+                        "spheres; 'none' = CoM-height event only)")
+    p.add_argument("--tendon", choices=("compliant", "rigid"), default="compliant")
+    p.add_argument("--seed", type=int, default=None,
+                   help="recorded in the result (the simulation is deterministic; it changes nothing)")
+    p.add_argument("--record-every", type=int, default=None, metavar="N",
+                   help="record every N control ticks for --out (default 1 with --out)")
+    p.add_argument("--out", metavar="FILE.npz", help="write the recorded trajectory (batch index 0)")
+    p.add_argument("--json", action="store_true", help="print the summary as strict JSON")
+    return p
+
+
+def _joint_names() -> tuple[str, ...]:
+    from stance_sim.model import JOINT_NAMES  # noqa: PLC0415
+    return tuple(JOINT_NAMES)
+
+
+def _delay_s(ms: float | None, name: str, period: float) -> float | None:
+    """A delay given in ms as seconds, checked: finite, ≥ 0, a whole number of control periods."""
+    if ms is None:
+        return None
+    if not math.isfinite(ms) or ms < 0:
+        raise ValueError(f"--{name}: must be a non-negative number of ms, got {ms!r}")
+    n = round(ms / (period * 1e3))
+    if abs(ms - n * period * 1e3) > 1e-9 * max(ms, 1.0):
+        raise ValueError(f"--{name}: {ms!r} ms is not a multiple of the {period * 1e3:g} ms control period")
+    return n * period
+
+
+def _finite(x: Any) -> Any:
+    """Plain JSON value: floats that are not finite → None, arrays → lists."""
+    if isinstance(x, np.ndarray):
+        return [_finite(v) for v in x.tolist()]
+    if isinstance(x, (list, tuple)):
+        return [_finite(v) for v in x]
+    if isinstance(x, dict):
+        return {k: _finite(v) for k, v in x.items()}
+    if isinstance(x, (float, np.floating)):
+        return float(x) if math.isfinite(x) else None
+    if isinstance(x, np.integer):
+        return int(x)
+    return x
+
+
+def build(args: argparse.Namespace):
+    """(model, EpisodeSpec, EpisodeConfig, info dict) for parsed arguments; ValueError/StanceError on bad input."""
+    from stance_sim.model import load_model  # noqa: PLC0415
+
+    from .episode import EpisodeConfig, EpisodeSpec  # noqa: PLC0415
+    from .gains import expand_gains, pd_pattern  # noqa: PLC0415
+    from .neural import expand_pairs  # noqa: PLC0415
+    from .preset import load_preset  # noqa: PLC0415
+
+    period = 0.001
+    if not (math.isfinite(args.duration) and args.duration > 0):
+        raise ValueError(f"--duration: must be a positive number of seconds, got {args.duration!r}")
+    tau_fb = _delay_s(args.feedback_delay_ms, "feedback-delay-ms", period)
+    tau_tr = _delay_s(args.transmission_delay_ms, "transmission-delay-ms", period)
+    if args.record_every is not None and args.record_every < 1:
+        raise ValueError(f"--record-every: must be a positive number of ticks, got {args.record_every}")
+    if args.out is not None and not str(args.out).endswith(".npz"):
+        raise ValueError(f"--out: expected a .npz file name, got {args.out!r}")
+    if args.record_every is not None and args.out is None:
+        raise ValueError("--record-every: needs --out FILE.npz (the trajectory is only written there)")
+    if args.posture is not None and not all(math.isfinite(v) and abs(v) <= 180 for v in args.posture):
+        raise ValueError(f"--posture: angles must be finite degrees within ±180, got {args.posture}")
+    model = load_model()
+    M = len(model.muscle_names)
+    spheres = None
+    if args.failure_spheres is not None:
+        names = [n for a in args.failure_spheres for n in a.split(",") if n]
+        if names == ["none"]:
+            spheres = ()
+        else:
+            known = set(model.spheres.names)
+            unknown = [n for n in names if n not in known]
+            if unknown or not names:
+                raise ValueError(f"--failure-spheres: unknown spheres {unknown} (known: "
+                                 f"{sorted(known)}, or 'none')")
+            spheres = tuple(names)
+    window = None
+    info: dict[str, Any] = {}
+    if args.preset is not None:
+        path = Path(args.preset)
+        if not path.is_file():
+            raise ValueError(f"--preset: no such preset file {str(path)!r}")
+        pre = load_preset(path, pair_names=list(model.pair_names), period=period)
+        if pre.u_ff is None:
+            raise ValueError(f"--preset: {str(path)!r} is kind {pre.kind!r} and has no u_ff")
+        u = expand_pairs(pre.u_ff_array(list(model.pair_names)), model.pair_index)
+        kp, kd = expand_gains(pre.gains_array(), model.groups)
+        q_init, q_obj = pre.posture_array("initial"), pre.posture_array("objective")
+        a0 = u.copy()
+        tau_fb = pre.tau_fb if tau_fb is None else tau_fb
+        tau_tr = pre.tau_trans if tau_tr is None else tau_tr
+        info.update(mode="preset", preset=str(path), preset_name=pre.name)
+    else:
+        u = np.zeros((1, M))
+        a0 = np.zeros((1, M))
+        if args.pd is not None:
+            P, D = args.pd
+            if not all(math.isfinite(v) and v >= 0 for v in (P, D)):
+                raise ValueError(f"--pd: P and D must be finite and non-negative, got {args.pd}")
+            kp, kd = expand_gains(pd_pattern(P, D), model.groups)
+            if args.duration > PD_WINDOW[0]:
+                window = (PD_WINDOW[0], min(PD_WINDOW[1], args.duration))
+            info.update(mode="pd", P=P, D=D)
+        else:
+            kp = kd = np.zeros((1, M))
+            info.update(mode="zero-excitation")
+        q_init = q_obj = model.posture_vector()
+    if args.posture is not None:
+        q_init = q_obj = np.radians(np.asarray(args.posture, dtype=float))
+    record_every = args.record_every if args.record_every is not None else (1 if args.out else 0)
+    cfg = EpisodeConfig(duration=args.duration, control_period=period,
+                        tau_fb=0.04 if tau_fb is None else tau_fb,
+                        tau_trans=0.04 if tau_tr is None else tau_tr, tendon=args.tendon,
+                        activation_window=window, record_every=record_every,
+                        failure_spheres=spheres, seed=args.seed)
+    spec = EpisodeSpec(initial_posture=np.atleast_2d(q_init), objective_posture=np.atleast_2d(q_obj),
+                       initial_activation=a0, u_ff=u, kp=kp, kd=kd)
+    return model, spec, cfg, info
+
+
+def summary(model, cfg, result, info: dict[str, Any], wall_s: float) -> dict[str, Any]:
+    """The printed fields of episode 0 (SI units; J_stability in rad·s)."""
+    out: dict[str, Any] = dict(info)
+    out.update(
+        duration_s=cfg.duration, tau_fb_s=cfg.tau_fb, tau_trans_s=cfg.tau_trans, tendon=cfg.tendon,
+        failure_spheres=None if cfg.failure_spheres is None else list(cfg.failure_spheres),
+        seed=result.seed,
+        t_fail_s=float(result.t_fail[0]), stood_full_duration=bool(result.t_fail[0] >= cfg.duration),
+        fail_reason=result.fail_reason[0] or None,
+        j_fail=float(result.j_fail[0]), j_stability=float(result.j_stability[0]), j=float(result.j[0]),
+        uff_norm=float(result.uff_norm[0]),
+        activation_window_s=None if cfg.activation_window is None else list(cfg.activation_window),
+        wall_s=wall_s,
+    )
+    if result.u_ff_eq15 is not None:
+        eq15 = result.u_ff_eq15[0]
+        out["u_ff_eq15_norm"] = float((eq15 ** 2).sum())
+        out["u_ff_eq15"] = {n: float(v) for n, v in zip(model.muscle_names, eq15)}
+    return out
+
+
+def _text(s: dict[str, Any]) -> str:
+    lines = [f"mode            {s['mode']}" + (f" ({s['preset']})" if s.get("preset") else "")
+             + (f" P={s['P']:g} D={s['D']:g}" if s["mode"] == "pd" else ""),
+             f"duration        {s['duration_s']:g} s, delays {s['tau_fb_s'] * 1e3:g} + "
+             f"{s['tau_trans_s'] * 1e3:g} ms, {s['tendon']} tendons, seed {s['seed']}",
+             f"T_fail          {s['t_fail_s']:.3f} s" + (" (stood the whole episode)" if s["stood_full_duration"] else ""),
+             f"fail reason     {s['fail_reason'] or '-'}",
+             f"J_fail          {s['j_fail']:.6g}",
+             f"J_stability     {s['j_stability']:.6g} rad·s",
+             f"J (Eq 16)       {s['j']:.6g}",
+             f"||u_ff|| (Σc²)  {s['uff_norm']:.6g}"]
+    if "u_ff_eq15" in s:
+        w = s["activation_window_s"]
+        lines.append(f"u_ff Eq 15      Σc² = {s['u_ff_eq15_norm']:.6g} (mean activation {w[0]:g}–{w[1]:g} s)")
+        for n, v in s["u_ff_eq15"].items():
+            lines.append(f"  {n:<16s} {v:.4f}")
+    lines.append(f"wall time       {s['wall_s']:.2f} s")
+    return "\n".join(lines)
+
+
+def write_npz(path: str | Path, model, result) -> None:
+    """Trajectory of episode 0 in the layout ``stance_eval.bagio.read_npz`` reads."""
+    tr = result.trajectory
+    np.savez(path, t=tr["t"], com=tr["com"][:, :1], cop=tr["cop"][:, :1], q=tr["q"][:, :1],
+             activation=tr["activation"][:, :1], com_vel=tr["com_vel"][:, :1],
+             joint_names=np.array(_joint_names()), muscle_names=np.array(list(model.muscle_names)))
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = _parser()
+    args = parser.parse_args(argv)
+    try:
+        model, spec, cfg, info = build(args)
+    except (ValueError, StanceError) as exc:
+        parser.error(str(exc))
+    from .episode import run_episodes  # noqa: PLC0415
+
+    t0 = time.perf_counter()
+    result = run_episodes(model, spec, cfg, nthread=1)
+    wall = time.perf_counter() - t0
+    s = summary(model, cfg, result, info, wall)
+    if args.out:
+        write_npz(args.out, model, result)
+        s["out"] = str(args.out)
+    if args.json:
+        print(json.dumps(_finite(s), allow_nan=False, indent=2))
+    else:
+        print(_text(s))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
