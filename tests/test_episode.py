@@ -147,3 +147,16 @@ def test_cli_bad_input(argv, message, capsys):
         cli_main(argv)
     assert exc.value.code == 2
     assert message in capsys.readouterr().err
+
+
+def test_cli_pd_mode_matches_run_episodes(model, capsys):
+    from stance_controller.gains import expand_gains, pd_pattern
+
+    assert cli_main(["--pd", "2", "0.5", "--duration", "0.1", "--json"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s["mode"] == "pd" and s["uff_norm"] == 0.0 and s["activation_window_s"] is None  # ≤ 3 s: no window
+    kp, kd = expand_gains(pd_pattern(2.0, 0.5), model.groups)
+    q = model.posture_vector()[None]
+    z = np.zeros_like(kp)
+    r = run_episodes(model, EpisodeSpec(q, q, z, z, kp, kd), EpisodeConfig(duration=0.1), nthread=1)
+    assert s["t_fail_s"] == r.t_fail[0] and s["j_stability"] == r.j_stability[0] and s["j"] == r.j[0]

@@ -142,15 +142,19 @@ def objective_terms(t_fail: np.ndarray, duration: float) -> np.ndarray:
     return np.where(t_fail >= duration, 0.0, j)
 
 
-def episode_cost(j_fail: np.ndarray, j_stability: np.ndarray) -> np.ndarray:
-    """Eq 16: J = 5e5·J_fail + 50·J_stability, a term whose square is below 1e-6 counting as 0.
+#: Eq 16 weights and the paper's clamp on the squared terms.
+W_FAIL, W_STABILITY, CLAMP = 5e5, 50.0, 1e-6
 
-    The one implementation is ``stance_optimizer.gain_design.gain_cost`` (imported here, at call
-    time, so that importing this module does not load the optimizer).
-    """
-    from stance_optimizer.gain_design import gain_cost  # noqa: PLC0415
 
-    return gain_cost(j_fail, j_stability)
+def episode_cost(j_fail: np.ndarray, j_stability: np.ndarray, w_fail: float = W_FAIL,
+                 w_stability: float = W_STABILITY, clamp: float = CLAMP) -> np.ndarray:
+    """Eq 16: J = w_fail·J_fail + w_stability·J_stability, a term whose square is below ``clamp``
+    counting as 0 (the paper's 1e-6 rule). The optimizer's gain_cost is this function."""
+    jf = np.asarray(j_fail, dtype=float)
+    js = np.asarray(j_stability, dtype=float)
+    jf = np.where(jf ** 2 < clamp, 0.0, jf)
+    js = np.where(js ** 2 < clamp, 0.0, js)
+    return w_fail * jf + w_stability * js
 
 
 def uff_norm(u_ff: np.ndarray) -> np.ndarray:

@@ -187,7 +187,11 @@ def summary(model, cfg, result, info: dict[str, Any], wall_s: float) -> dict[str
         activation_window_s=None if cfg.activation_window is None else list(cfg.activation_window),
         wall_s=wall_s,
     )
-    if result.u_ff_eq15 is not None:
+    if result.u_ff_eq15 is not None and result.t_fail[0] < cfg.activation_window[1]:
+        out["u_ff_eq15"] = None
+        out["u_ff_eq15_note"] = (f"not computed: the episode failed at {result.t_fail[0]:.3f} s, before the "
+                                 f"end of the activation window")
+    elif result.u_ff_eq15 is not None:
         eq15 = result.u_ff_eq15[0]
         out["u_ff_eq15_norm"] = float((eq15 ** 2).sum())
         out["u_ff_eq15"] = {n: float(v) for n, v in zip(model.muscle_names, eq15)}
@@ -205,7 +209,9 @@ def _text(s: dict[str, Any]) -> str:
              f"J_stability     {s['j_stability']:.6g} rad·s",
              f"J (Eq 16)       {s['j']:.6g}",
              f"||u_ff|| (Σc²)  {s['uff_norm']:.6g}"]
-    if "u_ff_eq15" in s:
+    if s.get("u_ff_eq15_note"):
+        lines.append(f"u_ff Eq 15      {s['u_ff_eq15_note']}")
+    elif s.get("u_ff_eq15") is not None:
         w = s["activation_window_s"]
         lines.append(f"u_ff Eq 15      Σc² = {s['u_ff_eq15_norm']:.6g} (mean activation {w[0]:g}–{w[1]:g} s)")
         for n, v in s["u_ff_eq15"].items():

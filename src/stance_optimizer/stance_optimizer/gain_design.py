@@ -21,24 +21,18 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
+from stance_controller.episode import CLAMP, W_FAIL, W_STABILITY, episode_cost
+
 from .cma_loop import CmaResult, CmaSettings, Evaluation, run_cma
 from .progress import Progress
-
-W_FAIL = 5e5
-W_STABILITY = 50.0
-CLAMP = 1e-6
 #: smallest seed gain in the log parametrisation (a zero seed could never move)
 LOG_FLOOR = 1e-3
 
 
 def gain_cost(j_fail: np.ndarray, j_stability: np.ndarray, w_fail: float = W_FAIL,
               w_stability: float = W_STABILITY, clamp: float = CLAMP) -> np.ndarray:
-    """Eq 16 with the paper's clamp: a term whose square is below ``clamp`` counts as 0."""
-    jf = np.asarray(j_fail, dtype=float)
-    js = np.asarray(j_stability, dtype=float)
-    jf = np.where(jf ** 2 < clamp, 0.0, jf)
-    js = np.where(js ** 2 < clamp, 0.0, js)
-    return w_fail * jf + w_stability * js
+    """Eq 16 with the paper's clamp (the episode core's ``episode_cost``)."""
+    return episode_cost(j_fail, j_stability, w_fail, w_stability, clamp)
 
 
 @dataclasses.dataclass(frozen=True)
