@@ -10,7 +10,9 @@ QoS: reliable, volatile, keep-last 100 for the per-tick topics, 10 for /stance/s
 (stance_eval.topics.qos_for); the bag's offered-QoS metadata is taken from the publishers seen
 when a topic's first message arrives (so `ros2 bag play` re-offers what the plant offered).
 
-SIGINT / SIGTERM (and the optional sim-time duration limit) stop spinning and close the bag, so
+SIGINT / SIGTERM (and the optional sim-time duration limit) stop spinning — after a signal the
+messages still queued are written until the topics are quiet for 0.5 s (at most 2 s; a second signal skips
+that) — and close the bag, so
 metadata.yaml and the storage index are always written.
 
 Usage: stance-record [-o DIR] [--storage mcap|sqlite3] [--topics T ...] [--duration S]
@@ -22,6 +24,7 @@ import argparse
 import datetime
 import math
 import signal
+import time
 import struct
 import sys
 import threading
@@ -222,6 +225,22 @@ class RecorderNode(Node):
         return dict(self.writer.counts)
 
 
+def drain(node: "RecorderNode", ex, quiet: float = 0.5, limit: float = 2.0,
+          interrupted=lambda: False) -> None:
+    """After a stop request, keep writing what is still queued: spin until no message arrived for
+    ``quiet`` wall seconds (or ``limit`` s passed, or a second signal came), so that a graph
+    stopped right after its last tick loses nothing that was already on its way."""
+    end = time.monotonic() + limit
+    last_total, last_change = sum(node.writer.counts.values()), time.monotonic()
+    while rclpy.ok() and not interrupted() and time.monotonic() < end:
+        ex.spin_once(timeout_sec=0.05)
+        total = sum(node.writer.counts.values())
+        if total != last_total:
+            last_total, last_change = total, time.monotonic()
+        elif time.monotonic() - last_change >= quiet:
+            return
+
+
 def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
     p = argparse.ArgumentParser(prog="stance-record", description=__doc__.split("\n")[0])
     p.add_argument("-o", "--output", help="bag directory to create (must not exist)")
@@ -236,8 +255,10 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     args, ros_args = parse_args(argv)
     stop = threading.Event()
+    signals = [0]
 
     def on_signal(signum, _frame):
+        signals[0] += 1
         stop.set()
 
     rclpy.init(args=["stance-record", *ros_args], signal_handler_options=SignalHandlerOptions.NO)
@@ -250,6 +271,8 @@ def main(argv: list[str] | None = None) -> int:
         ex.add_node(node)
         while not stop.is_set() and not node.done.is_set() and rclpy.ok():
             ex.spin_once(timeout_sec=0.1)
+        if stop.is_set() and not node.done.is_set():
+            drain(node, ex, interrupted=lambda: signals[0] > 1)
     finally:
         if node is not None:
             counts = node.close()
