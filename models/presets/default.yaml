@@ -7,166 +7,105 @@ delays:
   tau_trans: 0.04
 posture:
   initial:
-    lumbar_extension: -0.08208400000067133
-    hip_flexion_r: -0.08438365754226368
-    knee_angle_r: -0.024925935934287796
-    ankle_angle_r: 0.10119471480584
-    hip_flexion_l: -0.08438365754226636
-    knee_angle_l: -0.02492593593428395
-    ankle_angle_l: 0.1011947148058367
+    lumbar_extension: -0.07876478927504199
+    hip_flexion_r: -0.08414230898104635
+    knee_angle_r: -0.01920595504012827
+    ankle_angle_r: 0.1091535468095541
+    hip_flexion_l: -0.08414230898104476
+    knee_angle_l: -0.019205955040134354
+    ankle_angle_l: 0.10915354680955681
   objective:
-    lumbar_extension: -0.08208400000067133
-    hip_flexion_r: -0.08438365754226368
-    knee_angle_r: -0.024925935934287796
-    ankle_angle_r: 0.10119471480584
-    hip_flexion_l: -0.08438365754226636
-    knee_angle_l: -0.02492593593428395
-    ankle_angle_l: 0.1011947148058367
+    lumbar_extension: -0.07876478927504199
+    hip_flexion_r: -0.08414230898104635
+    knee_angle_r: -0.01920595504012827
+    ankle_angle_r: 0.1091535468095541
+    hip_flexion_l: -0.08414230898104476
+    knee_angle_l: -0.019205955040134354
+    ankle_angle_l: 0.10915354680955681
 u_ff:
-  glut_med1: 0.4476637329497912
-  glut_med2: 0.43211575964965543
-  glut_med3: 0.46237669759232314
-  bifemlh: 0.17703198266417908
-  bifemsh: 0.022673207190563725
-  sar: 0.056112267471444835
-  add_mag2: 0.2132536841599872
-  tfl: 0.1656009076376287
-  pect: 0.2991631159806547
-  grac: 0.013825121110410088
-  glut_max1: 0.4515849421178163
-  glut_max2: 0.4652358386592738
-  glut_max3: 0.48279089980020357
-  iliacus: 0.40374562153350346
-  psoas: 0.3944551286616917
-  quad_fem: 0.21593908248609675
-  gem: 0.1329655657216053
-  peri: 0.4637133420023171
-  rect_fem: 0.17799168495760942
-  vas_int: 0.6363534788877241
-  med_gas: 0.011921096412563573
-  lat_gas: 0.011221669851213222
-  soleus: 0.16905806782194568
-  tib_post: 0.11560975410561532
-  flex_dig: 0.1050845643991177
-  flex_hal: 0.11097830457601213
-  tib_ant: 0.2539137903302445
-  per_brev: 0.023578689626190193
-  per_long: 0.057054322300190446
-  per_tert: 0.25162610086431214
-  ext_dig: 0.19065985467309915
-  ext_hal: 0.1998163374146732
-  ercspn: 0.44980491927303773
-  intobl: 0.44004039453552574
-  extobl: 0.4473919902031537
+  glut_med1: 0.3190733317176315
+  glut_med2: 0.27875473646214105
+  glut_med3: 0.34559852271049224
+  bifemlh: 0.1079342553793591
+  bifemsh: 0.026062515739677532
+  sar: 0.04184024586877137
+  add_mag2: 0.11916365660860047
+  tfl: 0.11128478735234054
+  pect: 0.24149231698813756
+  grac: 0.013687195791327551
+  glut_max1: 0.3113025335861043
+  glut_max2: 0.34799764816181394
+  glut_max3: 0.40502461348209823
+  iliacus: 0.31053268096587433
+  psoas: 0.2968629573801528
+  quad_fem: 0.1684932232213775
+  gem: 0.09435470260625686
+  peri: 0.37086698869321677
+  rect_fem: 0.12486472932356016
+  vas_int: 0.5350024886116767
+  med_gas: 0.013225438192544492
+  lat_gas: 0.01274361992877707
+  soleus: 0.1650725504848532
+  tib_post: 0.10202023981188471
+  flex_dig: 0.09174101328377443
+  flex_hal: 0.09900046909685013
+  tib_ant: 0.1965029994943061
+  per_brev: 0.024065181312875293
+  per_long: 0.0517004665699233
+  per_tert: 0.19368254261938056
+  ext_dig: 0.14725517121383608
+  ext_hal: 0.15424885208313455
+  ercspn: 0.3457332940057974
+  intobl: 0.33576152718561786
+  extobl: 0.3462403093436871
 gains:
-  kp_lumbar_ext: 4.196514148539089
-  kd_lumbar_ext: 0.7792280548239447
-  kp_lumbar_flex: 3.5506905959053707
-  kd_lumbar_flex: 0.943297395290887
-  kp_hip_ext: 14.991314476237969
-  kd_hip_ext: 0.4649277042062476
-  kp_hip_flex: 10.464361889228456
-  kd_hip_flex: 3.71100445627964
-  kp_knee_ext: 66.46459882861214
-  kd_knee_ext: 1.5862173577153063
-  kp_knee_flex: 14.683559102679787
-  kd_knee_flex: 2.2543064747676262
-  kp_ankle_ext: 8.552321794543642
-  kd_ankle_ext: 3.044579684608051
-  kp_ankle_flex: 72.87291338366241
-  kd_ankle_flex: 11.741362978453944
-  kp_biarticular: 1.9928832546300665
-  kd_biarticular: 0.9480879909584656
+  kp_lumbar_ext: 4.8114510497109535
+  kd_lumbar_ext: 1.0847274287807278
+  kp_lumbar_flex: 1.2496395711259636
+  kd_lumbar_flex: 0.9020262421815839
+  kp_hip_ext: 16.700241049920486
+  kd_hip_ext: 5.889061914189583
+  kp_hip_flex: 5.969838200927316
+  kd_hip_flex: 0.2912330046879594
+  kp_knee_ext: 12.639760271122258
+  kd_knee_ext: 0.7568895606982917
+  kp_knee_flex: 7.44971052253464
+  kd_knee_flex: 8.397863436476829
+  kp_ankle_ext: 43.35685194395336
+  kd_ankle_ext: 3.335474385290963
+  kp_ankle_flex: 16.656305483238288
+  kd_ankle_flex: 21.23008338046617
+  kp_biarticular: 4.72291533773629
+  kd_biarticular: 0.21273463758654665
 provenance:
-  command: runs/sci/with_limits.py gains --out runs/sci/limits_uff_wide_w0.001 --targets
-    6.00 --seed-scale 0.1 --sigma 0.5 --max-iter 56 --validate 0 --preset-dir runs/sci/presets
-    --resume
+  command: /work/main/src/stance_optimizer/stance_optimizer/cli.py gains --out runs/fine/uff_ridge
+    --targets 4.00 --seed 1 --param log --sigma 0.5 --seed-scale 0.1 --max-iter 40
+    --duration 5 --validate 60 --preset-dir runs/fine/presets
   seed: 1
-  J: 5.643225883646498
+  J: 9.024436016899196
   T_fail: 5.0
-  generations: 56
-  evaluations: 1120
+  generations: 40
+  evaluations: 800
   stop:
-    maxiter: '56'
-  date: '2026-12-14T00:41:41+00:00'
-  u_ff_norm_sum_squares: 6.712228688336904
-  u_ff_left_right_max_difference: 4.9682480351975755e-14
-  u_ff_target: 6.0
-  P: 200.0
-  D: 40.0
+    maxiter: '40'
+  date: '2026-12-14T01:50:52+00:00'
+  u_ff_norm_sum_squares: 3.9492112612955936
+  u_ff_left_right_max_difference: 1.149080830487037e-14
+  u_ff_target: 4.0
+  P: 140.0
+  D: 30.0
   parametrisation: log
   sigma0: 0.5
   seed_scale: 0.1
   episode_duration: 5.0
   u_ff_norm_reading: sum_squares
-  plant: 'stance70 plant + the .osim CoordinateLimitForces (KneeLimit_r/l, LumbarExtensionLimit
-    of models/stance70.yaml limit_forces) applied as joint torques by an experiment
-    wrapper; the project plant does not apply them (enabled: false)'
-  objective_posture_stage: stance-optimize posture --w-omega 0.001 (CoM_x -0.0060
-    m, BoS_x -0.0050 m)
-  uff_search: stance-optimize uff --p-values 5 10 20 50 100 200 400 --d-values 0.5
-    1 2 5 10 20 40 (3/49 stood 60 s)
-  validation_top8_60s:
-  - gen: 32
-    idx: 4
-    J5: 5.4352
-    t_fail: 14.865
-    reason: heel_r_off
-  - gen: 34
-    idx: 10
-    J5: 5.5416
-    t_fail: 10.945
-    reason: heel_r_off
-  - gen: 56
-    idx: 14
-    J5: 5.5708
-    t_fail: 60.0
-    reason: ''
-  - gen: 56
-    idx: 15
-    J5: 5.6432
-    t_fail: 60.0
-    reason: ''
-  - gen: 52
-    idx: 5
-    J5: 5.7663
-    t_fail: 60.0
-    reason: ''
-  - gen: 56
-    idx: 10
-    J5: 5.7773
-    t_fail: 60.0
-    reason: ''
-  - gen: 28
-    idx: 17
-    J5: 5.787
-    t_fail: 60.0
-    reason: ''
-  - gen: 55
-    idx: 1
-    J5: 5.8033
-    t_fail: 41.463
-    reason: toe_r_off
-  selection: lowest 60-s J_stability among the 60-s standers of the 8 lowest-J 5-s
-    holders
-  generation: 56
-  candidate: 15
   validation_duration: 60.0
   validation_t_fail: 60.0
-  validation_fail_reason: stood
-  copied_from: models/presets/opt_uff6p00_seed1_g56c15.yaml
-  validation_project_plant:
-    duration: 60.0
-    t_fail: 60.0
-    reason: stood
-    J_stability: 1.794
-    CoM_AP_range_30_60s_mm: 8.7
-    CoP_AP_range_30_60s_mm: 12.0
-    command: python runs/sci/eval_preset.py models/presets/default.yaml 60 (initial
-      activation = u_ff, initial posture = preset initial)
-  validation_limits_plant:
-    duration: 60.0
-    t_fail: 60.0
-    J_stability: 1.303
-    CoM_AP_range_30_60s_mm: 5.3
-    CoP_AP_range_30_60s_mm: 7.1
+  validation_fail_reason: ''
+  copied_from: models/presets/opt_uff4p00_seed1.yaml
+  selection: "of the presets that hold the stance beyond 60 s under the 120 ms loop,\
+    \ the one with \u2016u_ff\u2016 (\u03A3c\xB2, 70 muscles) closest to the paper's\
+    \ 2.07: 3.95. opt_uff3p44_seed1 (3.48) stands 60 s but falls at 65.4 s; opt_uff6p00_seed1_g56c15\
+    \ (6.71) stands 90 s"
+  validation: "direct mode: stood 90 s (J_stability 3.335 rad\xB7s over 90 s); live\
+    \ graph: scripts/main.sh, 60 s"
