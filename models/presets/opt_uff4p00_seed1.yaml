@@ -78,7 +78,7 @@ gains:
   kp_biarticular: 4.72291533773629
   kd_biarticular: 0.21273463758654665
 provenance:
-  command: /work/main/src/stance_optimizer/stance_optimizer/cli.py gains --out runs/fine/uff_ridge
+  command: stance-optimize gains --out runs/fine/uff_ridge
     --targets 4.00 --seed 1 --param log --sigma 0.5 --seed-scale 0.1 --max-iter 40
     --duration 5 --validate 60 --preset-dir runs/fine/presets
   seed: 1

@@ -162,7 +162,7 @@ def write_preset(path: str | pathlib.Path, name: str, model: Any, problem: GainP
     pair_names = list(model.pair_names)
     u35, asym = uff_pairs(problem.u_ff, model.pair_index, len(pair_names))
     posture = {n: float(v) for n, v in zip(JOINT_NAMES, problem.posture)}
-    prov = {"command": " ".join(sys.argv), "seed": int(seed), "J": float(res.best_j),
+    prov = {"command": " ".join(["stance-optimize", *sys.argv[1:]]), "seed": int(seed), "J": float(res.best_j),
             "T_fail": best_t_fail(res), "generations": int(res.generations),
             "evaluations": int(res.evaluations), "stop": {k: str(v) for k, v in res.stop.items()},
             "date": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
