@@ -1,4 +1,4 @@
-"""``stance-optimize posture|uff|gains|all``: the variable-design pipeline from the command line.
+"""``stance-optimize posture|uff|gains|all|joint``: the variable-design pipeline from the command line.
 
 --workers N starts N local episode-worker processes and spreads episodes over every worker on
 the ROS domain (0 = direct mode in this process). --resume continues from the run folder's
@@ -23,7 +23,7 @@ from .cma_loop import CmaSettings
 def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="stance-optimize", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("stage", choices=("posture", "uff", "gains", "all"))
+    ap.add_argument("stage", choices=("posture", "uff", "gains", "all", "joint"))
     ap.add_argument("--out", default=None, help="run folder (default runs/<date>-<stage>)")
     ap.add_argument("--resume", action="store_true", help="continue from the run folder's checkpoints")
     ap.add_argument("--seed", type=int, default=1, help="CMA-ES seed (positive)")
@@ -58,7 +58,36 @@ def _parser() -> argparse.ArgumentParser:
     g.add_argument("--validate", type=float, default=60.0, help="s of the final validation episode (0 = skip)")
     g.add_argument("--posture-file", default=None, help="objective posture JSON (default: run folder's)")
     g.add_argument("--preset-dir", default="models/presets")
+    _joint_arguments(ap)
     return ap
+
+
+def _joint_arguments(ap: argparse.ArgumentParser) -> None:
+    g = ap.add_argument_group("joint (u_ff and gains together; also uses --popsize --seed --preset-dir)")
+    g.add_argument("--seed-preset", default="models/presets/opt_uff3p44_seed1.yaml",
+                   help="full preset whose u_ff, gains and posture seed the search (x0)")
+    g.add_argument("--label", default=None, help="names the run's files (default from --w-effort / --hold-norm)")
+    g.add_argument("--stages", type=float, nargs="+", default=(5.0, 20.0), metavar="S",
+                   help="curriculum episode durations, s")
+    g.add_argument("--stage-generations", type=int, nargs="+", default=(30, 10), metavar="N",
+                   help="generations per stage (one value: every stage)")
+    g.add_argument("--stage-sigmas", type=float, nargs="+", default=(0.3, 0.15), metavar="SIGMA",
+                   help="σ0 per stage in the search units (log gains, logit u_ff; one value: every stage)")
+    g.add_argument("--sigma-uff", type=float, default=1.0, help="σ on the u_ff coordinates relative to the gains'")
+    g.add_argument("--uff-param", choices=("logit", "bounded"), default="logit")
+    g.add_argument("--w-effort", type=float, default=0.0, help="weight of Σc² (70 muscles) added to Eq 16")
+    g.add_argument("--hold-norm", type=float, default=None,
+                   help="hold Σc² at this value (u_ff scaled onto it) instead of weighting it")
+    g.add_argument("--validate-durations", type=float, nargs="*", default=(60.0, 120.0),
+                   help="s of the validation episodes of the best candidates")
+    g.add_argument("--validate-top", type=int, default=4, help="candidates validated")
+    g.add_argument("--wall-budget", type=float, default=None,
+                   help="minutes; stop after the generation that passes it (continue with --resume)")
+    g.add_argument("--emg-ranges", default=None, help="EMG range YAML (default: the evaluator's data file)")
+    g.add_argument("--preset-name", default=None, help="default opt_joint_<label>_seed<seed>")
+    g.add_argument("--no-preset", action="store_true", help="write no preset")
+    g.add_argument("--report", action="store_true",
+                   help="only merge the run folder's joint_*_candidates.json into joint_pareto.md")
 
 
 @contextlib.contextmanager
@@ -159,6 +188,15 @@ def main(argv: list[str] | None = None) -> int:
     run.mkdir(parents=True, exist_ok=True)
     from stance_sim.model import load_model
     model = load_model(args.model, muscle_set=args.muscle_set)
+    if args.stage == "joint":
+        from .joint_cli import joint_label, report_joint, run_joint_stage
+        if args.report:
+            report_joint(args, run, model)
+            return 0
+        args.label = joint_label(args)
+        with _backend(args) as backend:
+            run_joint_stage(args, run, model, backend)
+        return 0
     if args.stage in ("posture", "all"):
         stage_posture(args, run, model)
     if args.stage in ("uff", "gains", "all"):

@@ -1,0 +1,445 @@
+"""Joint design (beyond the paper): CMA-ES over the 35 u_ff pair values and the 18 gains together.
+
+The paper fixes u_ff from a zero-delay (P, D) grid (Eq 12–15) and then designs the 18 gains for
+it under the 120 ms loop (Eq 16–18). Here both move at once, under the same 40 + 40 ms delays.
+
+Search vector x (53,) = [z (35 pairs, model ``pair_names`` order), y (18, ``GAIN_NAMES`` order)]:
+
+* u_ff, ``logit`` (default): c_p = sigmoid(logit(c_seed,p) + z_p), always in (0, 1); near 0 a
+  step in z is a relative step in c (like the gains' log), near 1 it saturates.
+  ``bounded``: c_p = c_seed,p + z_p with CMA-ES bounds [0, 1].
+* gains: g = max(g_seed, 1e-3)·exp(y) (the gain stage's ``log`` parametrisation).
+* x0 = 0 is the seed controller (any stander, e.g. a preset); ``sigma_uff`` scales σ on z.
+
+Cost (minimised), Σc² = ‖u_ff‖ = Σ c_m² over the 70 muscles (``stance_controller.episode.uff_norm``):
+
+    J = 5e5·J_fail + 50·J_stability  (Eq 16–18 with the paper's clamp)  + w_effort·Σc²
+
+Held norm (``hold_norm = S``): every candidate's u_ff is scaled onto Σc² = S (pairs that would
+pass 1 are held at 1 and the rest rescaled), so the search explores the pattern of u_ff at a fixed
+co-contraction level; the effort term is then replaced by w_anchor·ln(Σc²_raw / S)², which only
+keeps the flat radial direction of z from drifting.
+
+Curriculum: ``stages`` = (duration s, generations, σ0) each; stage k is its own checkpointed
+:func:`stance_optimizer.cma_loop.run_cma` (``joint_<label>_stage<k>.pkl``) starting from the best
+x of stage k−1 (lowest J among the candidates that held the whole episode, else the lowest J).
+The best candidates of the last stage (its Pareto front of Σc² vs J_stability, then the lowest J)
+are validated over longer episodes (default 60 and 120 s; ``joint_<label>_validation.pkl``).
+A killed run resumed with ``resume=True`` repeats at most the generation in progress and ends
+bit-identical to an uninterrupted one; ``wall_budget_s`` stops cleanly after a generation so a
+long search can be cut into pieces that each fit a time slot.
+
+Example::
+
+    prob = JointProblem.from_preset(load_preset("models/presets/opt_uff3p44_seed1.yaml"), model)
+    settings = JointSettings(stages=(Stage(5.0, 30, 0.3), Stage(20.0, 10, 0.15)), w_effort=10.0)
+    res = run_joint(prob, lambda cfg: EpisodeEvaluator(DirectBackend(), cfg), settings, "runs/joint")
+    res.candidates[0]["u_ff_norm"], res.candidates[0]["validation"]["120"]["t_fail"]
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import pathlib
+import time
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from stance_controller.episode import CLAMP, W_FAIL, W_STABILITY, episode_cost
+
+from . import checkpoint as ckpt
+from .cma_loop import CmaResult, CmaSettings, Evaluation, GenerationRecord, run_cma
+from .gain_design import LOG_FLOOR
+from .progress import Progress
+
+N_PAIRS, N_GAINS = 35, 18
+N_X = N_PAIRS + N_GAINS
+#: smallest / largest seed u_ff in the logit parametrisation (logit(0) would be −inf)
+LOGIT_EPS = 1e-3
+VALIDATION_VERSION = 1
+
+
+class WallBudgetReached(RuntimeError):
+    """The run stopped after a generation because its wall-time budget was spent (resume to go on)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Stage:
+    """One curriculum stage: episode ``duration`` (s), CMA-ES ``generations``, ``sigma0`` (search units)."""
+
+    duration: float
+    generations: int
+    sigma0: float
+
+    def __post_init__(self) -> None:
+        if not (self.duration > 0 and math.isfinite(self.duration)):
+            raise ValueError(f"stage duration must be a positive number of seconds, got {self.duration}")
+        if int(self.generations) < 1:
+            raise ValueError(f"stage generations must be >= 1, got {self.generations}")
+        if not self.sigma0 > 0:
+            raise ValueError(f"stage sigma0 must be > 0, got {self.sigma0}")
+
+
+@dataclasses.dataclass(frozen=True)
+class JointSettings:
+    """Everything that defines a joint-design run besides the problem (SI units)."""
+
+    stages: tuple[Stage, ...] = (Stage(5.0, 30, 0.3), Stage(20.0, 10, 0.15))
+    popsize: int = 20
+    seed: int = 1
+    uff_param: str = "logit"
+    sigma_uff: float = 1.0        # σ on the u_ff coordinates relative to the gains'
+    w_effort: float = 0.0         # weight of Σc² in J (ignored when hold_norm is set)
+    hold_norm: float | None = None
+    w_anchor: float = 1.0
+    validate: tuple[float, ...] = (60.0, 120.0)
+    validate_top: int = 4
+
+    def __post_init__(self) -> None:
+        if not self.stages:
+            raise ValueError("at least one curriculum stage is needed")
+        if self.uff_param not in ("logit", "bounded"):
+            raise ValueError(f"uff_param must be 'logit' or 'bounded', got {self.uff_param!r}")
+        if not self.sigma_uff > 0:
+            raise ValueError(f"sigma_uff must be > 0, got {self.sigma_uff}")
+        if not (self.w_effort >= 0 and math.isfinite(self.w_effort)):
+            raise ValueError(f"w_effort must be a finite number >= 0, got {self.w_effort}")
+        if self.hold_norm is not None and not self.hold_norm > 0:
+            raise ValueError(f"hold_norm must be > 0 (Σc² over the muscles), got {self.hold_norm}")
+        if any(not (d > 0 and math.isfinite(d)) for d in self.validate):
+            raise ValueError(f"validation durations must be positive seconds, got {self.validate}")
+        if int(self.validate_top) < 1:
+            raise ValueError(f"validate_top must be >= 1, got {self.validate_top}")
+
+
+@dataclasses.dataclass
+class JointProblem:
+    """The fixed part of the design: posture (rad, JOINT_NAMES), muscle groups/pairs, seed controller."""
+
+    posture: np.ndarray          # (7,) initial = objective posture
+    groups: Sequence[str]        # (70,) muscle group names (StanceModel.groups)
+    pair_index: np.ndarray       # (70,) pair of each muscle (StanceModel.pair_index)
+    seed_uff: np.ndarray         # (35,) u_ff per pair, in [0, 1]
+    seed_gains: np.ndarray       # (18,) >= 0
+    label: str = "joint"
+
+    def __post_init__(self) -> None:
+        self.posture = np.asarray(self.posture, dtype=float).ravel()
+        self.pair_index = np.asarray(self.pair_index, dtype=int).ravel()
+        self.seed_uff = np.asarray(self.seed_uff, dtype=float).ravel()
+        self.seed_gains = np.asarray(self.seed_gains, dtype=float).ravel()
+        if self.posture.shape != (7,):
+            raise ValueError(f"posture must have 7 angles (rad), got shape {self.posture.shape}")
+        if self.seed_uff.shape != (N_PAIRS,) or np.any(~np.isfinite(self.seed_uff)) \
+                or np.any((self.seed_uff < 0) | (self.seed_uff > 1)):
+            raise ValueError(f"seed_uff must be {N_PAIRS} values in [0, 1], got shape {self.seed_uff.shape}")
+        if self.seed_gains.shape != (N_GAINS,) or np.any(~np.isfinite(self.seed_gains)) or np.any(self.seed_gains < 0):
+            raise ValueError(f"seed_gains must be {N_GAINS} finite values >= 0, got shape {self.seed_gains.shape}")
+        if len(self.groups) != self.pair_index.size:
+            raise ValueError(f"{len(self.groups)} muscle groups for {self.pair_index.size} muscles")
+        if self.pair_index.min() < 0 or self.pair_index.max() >= N_PAIRS:
+            raise ValueError(f"pair_index must lie in [0, {N_PAIRS})")
+
+    @classmethod
+    def from_preset(cls, preset: Any, model: Any, label: str = "joint") -> "JointProblem":
+        """Seed from a full controller preset (its u_ff, gains and objective posture)."""
+        return cls(posture=preset.posture_array("objective"), groups=model.groups, pair_index=model.pair_index,
+                   seed_uff=preset.u_ff_array(model.pair_names), seed_gains=preset.gains_array(), label=label)
+
+    @property
+    def muscles_per_pair(self) -> np.ndarray:
+        return np.bincount(self.pair_index, minlength=N_PAIRS).astype(float)
+
+
+def sigmoid(z: np.ndarray) -> np.ndarray:
+    return 0.5 * (1.0 + np.tanh(0.5 * np.asarray(z, dtype=float)))
+
+
+def logit(c: np.ndarray) -> np.ndarray:
+    c = np.clip(np.asarray(c, dtype=float), LOGIT_EPS, 1.0 - LOGIT_EPS)
+    return np.log(c) - np.log1p(-c)
+
+
+def hold_sum_squares(u: np.ndarray, weights: np.ndarray, target: float) -> np.ndarray:
+    """Scale each row of ``u`` (λ, 35) so that Σ weights·u² = ``target``, values capped at 1.
+
+    Pairs that reach 1 are held there and the others rescaled until the sum is met (water
+    filling). ``weights`` (35,) = muscles per pair, so the sum is Σc² over the muscles.
+    """
+    u = np.atleast_2d(np.asarray(u, dtype=float))
+    w = np.asarray(weights, dtype=float)
+    if target >= w.sum():
+        raise ValueError(f"Σc² = {target} is not reachable with excitations <= 1 (at most {w.sum()})")
+    out = np.empty_like(u)
+    for i, row in enumerate(u):
+        if not np.any(row > 0):
+            raise ValueError("cannot scale an all-zero u_ff onto a held Σc²")
+        capped = np.zeros(row.shape, dtype=bool)
+        while True:
+            free = ~capped
+            s = math.sqrt((target - w[capped].sum()) / float(np.sum(w[free] * row[free] ** 2)))
+            new = free & (s * row > 1.0)
+            if not new.any():
+                break
+            capped |= new
+        out[i] = np.where(capped, 1.0, s * row)
+    return out
+
+
+@dataclasses.dataclass(frozen=True)
+class JointParametrisation:
+    """Map between the CMA-ES vector x (53,) and the controller (u_ff (35,), gains (18,))."""
+
+    problem: JointProblem
+    uff_param: str = "logit"
+    hold_norm: float | None = None
+
+    def x0(self) -> np.ndarray:
+        return np.zeros(N_X)
+
+    def bounds(self) -> list[list[float]] | None:
+        if self.uff_param != "bounded":
+            return None
+        c = self.problem.seed_uff
+        return [list(-c) + [-np.inf] * N_GAINS, list(1.0 - c) + [np.inf] * N_GAINS]
+
+    def raw_uff(self, X: np.ndarray) -> np.ndarray:
+        """(λ, 35) u_ff before the held-norm projection."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        z = X[:, :N_PAIRS]
+        if self.uff_param == "logit":
+            return sigmoid(logit(self.problem.seed_uff)[None, :] + z)
+        return np.clip(self.problem.seed_uff[None, :] + z, 0.0, 1.0)
+
+    def to_controller(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(u_ff (λ,35), gains (λ,18), raw Σc² (λ,)) of the candidates X (λ, 53)."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        if X.shape[1] != N_X:
+            raise ValueError(f"joint search vectors have {N_X} entries, got {X.shape[1]}")
+        u = self.raw_uff(X)
+        w = self.problem.muscles_per_pair
+        raw = (u * u * w[None, :]).sum(axis=1)
+        if self.hold_norm is not None:
+            u = hold_sum_squares(u, w, self.hold_norm)
+        gains = np.maximum(self.problem.seed_gains, LOG_FLOOR)[None, :] * np.exp(X[:, N_PAIRS:])
+        return u, gains, raw
+
+
+def make_joint_spec(problem: JointProblem, u_ff: np.ndarray, gains: np.ndarray) -> Any:
+    """EpisodeSpec for λ candidates: activations start at u_ff, posture = objective posture."""
+    from stance_controller.episode import EpisodeSpec
+    from stance_controller.gains import expand_gains
+    from stance_controller.neural import expand_pairs
+    u70 = expand_pairs(np.atleast_2d(u_ff), problem.pair_index)
+    kp, kd = expand_gains(np.atleast_2d(gains), problem.groups)
+    q = np.broadcast_to(problem.posture, (u70.shape[0], 7)).copy()
+    return EpisodeSpec(initial_posture=q, objective_posture=q.copy(), initial_activation=u70.copy(),
+                       u_ff=u70, kp=kp, kd=kd)
+
+
+def episode_config(duration: float) -> Any:
+    """EpisodeConfig of the joint stages and validations: 40 + 40 ms, the plant's failure events,
+    mean activation over the second half (the EMG columns)."""
+    from stance_controller.episode import EpisodeConfig
+    return EpisodeConfig(duration=float(duration), activation_window=(0.5 * duration, float(duration)))
+
+
+def joint_cost(j_fail: np.ndarray, j_stability: np.ndarray, u_norm: np.ndarray, raw_norm: np.ndarray,
+               settings: JointSettings) -> np.ndarray:
+    """J = Eq 16 (paper weights and clamp) + the effort term (or the held norm's anchor)."""
+    j = episode_cost(j_fail, j_stability, W_FAIL, W_STABILITY, CLAMP)
+    if settings.hold_norm is not None:
+        return j + settings.w_anchor * np.log(np.asarray(raw_norm) / settings.hold_norm) ** 2
+    return j + settings.w_effort * np.asarray(u_norm)
+
+
+def joint_objective(problem: JointProblem, episodes: Callable[[Any], Any], param: JointParametrisation,
+                    settings: JointSettings) -> Callable[[np.ndarray], Evaluation]:
+    """The CMA-ES evaluator: X (λ, 53) → J with the episode terms, Σc² and the controller as info."""
+    from stance_controller.episode import uff_norm
+    from stance_controller.neural import expand_pairs
+
+    def evaluate(X: np.ndarray) -> Evaluation:
+        u, gains, raw = param.to_controller(X)
+        r = episodes(make_joint_spec(problem, u, gains))
+        norm = uff_norm(expand_pairs(u, problem.pair_index))
+        j = joint_cost(r.j_fail, r.j_stability, norm, raw, settings)
+        return Evaluation(j, {"t_fail": np.asarray(r.t_fail), "j_fail": np.asarray(r.j_fail),
+                              "j_stability": np.asarray(r.j_stability), "u_ff_norm": norm,
+                              "raw_norm": raw, "u_ff": u, "gains": gains,
+                              "mean_activation": np.asarray(r.mean_activation),
+                              "fail_reason": np.asarray(list(r.fail_reason), dtype=str),
+                              "final_posture": np.asarray(r.final_posture)})
+    return evaluate
+
+
+def _rows(res: CmaResult) -> list[tuple[GenerationRecord, int]]:
+    return [(rec, i) for rec in res.history for i in range(rec.x.shape[0])]
+
+
+def holders(res: CmaResult, duration: float) -> list[tuple[GenerationRecord, int]]:
+    """Candidates of a stage that held the whole episode, lowest J first (first occurrence of an x)."""
+    rows = [(rec, i) for rec, i in _rows(res) if rec.info["t_fail"][i] >= duration]
+    rows.sort(key=lambda r: (float(r[0].j[r[1]]), r[0].generation, r[1]))
+    seen: set[bytes] = set()
+    out = []
+    for rec, i in rows:
+        key = rec.x[i].tobytes()
+        if key not in seen:
+            seen.add(key)
+            out.append((rec, i))
+    return out
+
+
+def stage_start(res: CmaResult, duration: float) -> np.ndarray:
+    """x0 of the next stage: the lowest-J holder of this one, else its lowest J overall."""
+    h = holders(res, duration)
+    if h:
+        rec, i = h[0]
+        return rec.x[i].copy()
+    rec, i = min(_rows(res), key=lambda r: (float(r[0].j[r[1]]), r[0].generation, r[1]))
+    return rec.x[i].copy()
+
+
+def pareto_front(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Indices of the points not dominated when minimising both ``a`` and ``b``, sorted by ``a``."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    order = np.lexsort((b, a))
+    front, best_b = [], math.inf
+    for k in order:
+        if b[k] < best_b:
+            front.append(int(k))
+            best_b = b[k]
+    return np.array(front, dtype=int)
+
+
+def pick_for_validation(res: CmaResult, duration: float, k: int) -> list[tuple[GenerationRecord, int]]:
+    """Up to k candidates of the last stage: its Pareto front (Σc², J_stability) among the holders
+    (the lowest-J members if the front is longer), then the lowest-J holders; the lowest-J
+    candidates when nothing held."""
+    h = holders(res, duration)
+    if not h:
+        rows = sorted(_rows(res), key=lambda r: (float(r[0].j[r[1]]), r[0].generation, r[1]))
+        return rows[:k]
+    norm = np.array([rec.info["u_ff_norm"][i] for rec, i in h])
+    stab = np.array([rec.info["j_stability"][i] for rec, i in h])
+    front = sorted(pareto_front(norm, stab).tolist())[:k]  # h is J-sorted: lowest-J members first
+    chosen = front + [i for i in range(len(h)) if i not in front][:k - len(front)]
+    return [h[i] for i in chosen]
+
+
+@dataclasses.dataclass
+class JointResult:
+    """Stage results (run_cma's), the validated candidates (dicts, see :func:`candidate_record`)."""
+
+    stages: list[CmaResult]
+    candidates: list[dict[str, Any]]
+    complete: bool
+    wall_s: float
+
+
+def _validate(problem: JointProblem, make_episodes: Callable[[Any], Callable[[Any], Any]],
+              picks: list[tuple[GenerationRecord, int]], durations: Sequence[float],
+              path: pathlib.Path | None, resume: bool, progress: bool) -> dict[str, dict[str, Any]]:
+    """Run the picked controllers over each validation duration; cached per duration in ``path``."""
+    u = np.array([rec.info["u_ff"][i] for rec, i in picks])
+    g = np.array([rec.info["gains"][i] for rec, i in picks])
+    done: dict[str, dict[str, Any]] = {}
+    if resume and path is not None and path.exists():
+        state = ckpt.load(path)
+        if state.get("version") == VALIDATION_VERSION and np.array_equal(state["u_ff"], u) \
+                and np.array_equal(state["gains"], g):
+            done = state["done"]
+    for d in durations:
+        key = f"{d:g}"
+        if key in done:
+            continue
+        t0 = time.perf_counter()
+        r = make_episodes(episode_config(d))(make_joint_spec(problem, u, g))
+        done[key] = {"t_fail": np.asarray(r.t_fail, float), "fail_reason": [str(x) for x in r.fail_reason],
+                     "j_stability": np.asarray(r.j_stability, float),
+                     "mean_activation": np.asarray(r.mean_activation, float), "wall_s": time.perf_counter() - t0}
+        if path is not None:
+            ckpt.save_atomic(path, {"version": VALIDATION_VERSION, "u_ff": u, "gains": g, "done": done})
+        if progress:
+            stood = int(np.sum(done[key]["t_fail"] >= d))
+            print(f"joint[{problem.label}] validation {key} s: {stood}/{len(picks)} stood, "
+                  f"T_fail {np.round(done[key]['t_fail'], 2).tolist()}, wall {done[key]['wall_s']:.0f} s", flush=True)
+    return done
+
+
+def candidate_record(rec: GenerationRecord, i: int, stage: int, duration: float,
+                     validation: dict[str, dict[str, Any]], k: int) -> dict[str, Any]:
+    """A validated candidate as plain data: where it came from, its controller and its episodes."""
+    out: dict[str, Any] = {
+        "stage": stage, "generation": rec.generation, "row": i, "stage_duration": duration,
+        "J": float(rec.j[i]), "t_fail": float(rec.info["t_fail"][i]),
+        "j_stability": float(rec.info["j_stability"][i]), "u_ff_norm": float(rec.info["u_ff_norm"][i]),
+        "u_ff": [float(v) for v in rec.info["u_ff"][i]], "gains": [float(v) for v in rec.info["gains"][i]],
+        "mean_activation": [float(v) for v in rec.info["mean_activation"][i]], "validation": {}}
+    for key, v in validation.items():
+        out["validation"][key] = {"t_fail": float(v["t_fail"][k]), "fail_reason": v["fail_reason"][k],
+                                  "j_stability": float(v["j_stability"][k]),
+                                  "mean_activation": [float(x) for x in v["mean_activation"][k]]}
+    return out
+
+
+def stage_path(run_dir: pathlib.Path, label: str, k: int) -> pathlib.Path:
+    return run_dir / f"joint_{label}_stage{k}.pkl"
+
+
+def run_joint(problem: JointProblem, make_episodes: Callable[[Any], Callable[[Any], Any]],
+              settings: JointSettings, run_dir: str | pathlib.Path | None = None, resume: bool = False,
+              progress: bool = True, wall_budget_s: float | None = None) -> JointResult:
+    """Run the curriculum and the validation; ``make_episodes(EpisodeConfig)`` gives the episode runner.
+
+    With ``wall_budget_s`` the run stops after the first generation (or validation batch) that
+    ends past the budget and returns ``complete=False``; ``resume=True`` continues from there.
+    """
+    t_start = time.monotonic()
+    run = pathlib.Path(run_dir) if run_dir is not None else None
+    param = JointParametrisation(problem, settings.uff_param, settings.hold_norm)
+    stds = [settings.sigma_uff] * N_PAIRS + [1.0] * N_GAINS
+
+    def over_budget() -> bool:
+        return wall_budget_s is not None and time.monotonic() - t_start > wall_budget_s
+
+    def on_generation(rec: GenerationRecord, es: Any) -> None:
+        if progress:
+            i = int(np.argmin(rec.j))
+            print(f"joint[{problem.label}]   gen {rec.generation}: lowest J {rec.j[i]:.6g} (Σc² "
+                  f"{rec.info['u_ff_norm'][i]:.3f}, T_fail {rec.info['t_fail'][i]:.2f} s), "
+                  f"{int(np.sum(rec.info['t_fail'] >= duration))}/{len(rec.j)} held, {rec.wall_s:.1f} s", flush=True)
+        if over_budget():
+            raise WallBudgetReached(f"wall budget {wall_budget_s:.0f} s spent after generation {rec.generation}")
+
+    results: list[CmaResult] = []
+    x0 = param.x0()
+    try:
+        for k, st in enumerate(settings.stages):
+            duration = st.duration
+            cma_settings = CmaSettings(popsize=settings.popsize, sigma0=st.sigma0, max_iter=int(st.generations),
+                                       seed=settings.seed, bounds=param.bounds(), extra_options={"CMA_stds": stds})
+            prog = Progress(f"joint[{problem.label}] stage {k + 1}/{len(settings.stages)} ({duration:g} s) generation",
+                            int(st.generations), enabled=progress)
+            res = run_cma(joint_objective(problem, make_episodes(episode_config(duration)), param, settings), x0,
+                          cma_settings, checkpoint_path=stage_path(run, problem.label, k) if run else None,
+                          resume=resume, progress=prog, on_generation=on_generation,
+                          metadata={"label": problem.label, "stage": k, "duration": duration})
+            results.append(res)
+            x0 = stage_start(res, duration)
+            if over_budget() and k + 1 < len(settings.stages):
+                raise WallBudgetReached(f"wall budget {wall_budget_s:.0f} s spent after stage {k + 1}")
+        last, duration = results[-1], settings.stages[-1].duration
+        picks = pick_for_validation(last, duration, int(settings.validate_top))
+        vpath = run / f"joint_{problem.label}_validation.pkl" if run else None
+        validation = _validate(problem, make_episodes, picks, settings.validate, vpath, resume, progress)
+    except WallBudgetReached as exc:
+        if progress:
+            print(f"joint[{problem.label}]: {exc}; continue with --resume", flush=True)
+        return JointResult(results, [], False, time.monotonic() - t_start)
+    cands = [candidate_record(rec, i, len(results) - 1, duration, validation, k) for k, (rec, i) in enumerate(picks)]
+    return JointResult(results, cands, True, time.monotonic() - t_start)
+
