@@ -13,6 +13,11 @@ Parameters (one double each, so `ros2 param set` works per value): ``u_ff.<pair>
 replaces all of the above with the preset's values). Changes are validated as a whole (a rejected
 update keeps the previous values and returns the reason) and take effect at the next episode
 (the next sensing stamped 0), so an episode never mixes parameter sets.
+
+With no parameters the node runs the shipped preset (``preset: default``). Topics are relative
+(``stance_sim.contract``): in namespace ``/g1`` it reads ``/g1/stance/muscle_states`` and writes
+``/g1/stance/excitation``. This is the contract a controller keeps to be optimised by the graph
+backend (``stance_optimizer.graph_backend``, docs/own-controller.md).
 """
 from __future__ import annotations
 
@@ -21,6 +26,7 @@ import sys
 
 import numpy as np
 
+from stance_sim import contract as C
 from stance_sim import ros_common as rc
 
 from rclpy.clock import Clock, ClockType  # noqa: E402
@@ -40,7 +46,7 @@ class ControllerConfig:
     checks are the preset module's (PresetError/ValueError naming the field)."""
 
     def __init__(self, values: dict, model) -> None:
-        from stance_controller import preset as pm
+        from stance_sim import preset as pm
         from stance_sim.timing import ticks
 
         per = values["control_period"]
@@ -64,11 +70,12 @@ def _group(values: dict, prefix: str) -> dict:
 
 def preset_parameter_values(path: str, model, period: float | None = None) -> dict:
     """The controller parameters (flat names → values) a preset file defines (validated by
-    ``stance_controller.preset``; a gains-only preset is refused: it has no u_ff)."""
-    from stance_controller.preset import JOINT_NAMES, load_preset
+    ``stance_sim.preset``; ``path`` may name a shipped preset, e.g. ``default``; a gains-only
+    preset is refused: it has no u_ff)."""
     from stance_sim.errors import PresetError
+    from stance_sim.preset import JOINT_NAMES, load_preset, resolve_preset
 
-    p = load_preset(path, pair_names=list(model.pair_names), period=period)
+    p = load_preset(resolve_preset(path), pair_names=list(model.pair_names), period=period)
     if not p.complete:
         raise PresetError(f"preset {path}: kind {p.kind!r} has no u_ff and cannot drive the controller")
     out = {f"u_ff.{k}": float(v) for k, v in p.u_ff.items()}
@@ -94,13 +101,16 @@ class ControllerNode(Node):
         d = self.declare_parameter
         d("model", "", ParameterDescriptor(description="model card path ('' = default)", read_only=True))
         d("muscle_set", "gait2392", ParameterDescriptor(description="'gait2392' or 'toy'", read_only=True))
+        C.check_choice("muscle_set", self.get_parameter("muscle_set").value, C.MUSCLE_SETS)
         try:
             self.model = load_model(self.get_parameter("model").value or None,
                                     muscle_set=self.get_parameter("muscle_set").value)
         except (OSError, ValueError) as exc:
             raise ValueError(f"model: {exc}") from exc
         self.muscle_names = list(self.model.muscle_names)
-        d("preset", "", ParameterDescriptor(description="preset YAML; setting it loads all its values"))
+        d("preset", C.DEFAULT_PRESET, ParameterDescriptor(
+            description="preset YAML path or shipped preset name ('default'); setting it loads all "
+                        "its values; '' = zeros"))
         preset = self.get_parameter("preset").value
         base = {"control_period": 0.001, "tau_fb": 0.04, "tau_trans": 0.04}
         base.update({f"u_ff.{p}": 0.0 for p in self.model.pair_names})

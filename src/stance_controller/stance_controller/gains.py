@@ -12,13 +12,9 @@ import numpy as np
 
 from stance_sim.errors import PresetError
 
-#: The nine muscle groups of Eq 11 (each muscle of the model card belongs to exactly one).
-GROUPS: tuple[str, ...] = (
-    "lumbar_ext", "lumbar_flex", "hip_ext", "hip_flex", "knee_ext", "knee_flex",
-    "ankle_ext", "ankle_flex", "biarticular",
-)
-#: The 18 gain names, in the order of (B, 18) gain arrays.
-GAIN_NAMES: tuple[str, ...] = tuple(f"{k}_{g}" for g in GROUPS for k in ("kp", "kd"))
+#: The nine muscle groups of Eq 11 and the 18 gain names, in the order of (B, 18) gain arrays
+#: (defined with the graph's contract: they are the controller's ``gains.<name>`` parameters).
+from stance_sim.contract import GAIN_GROUPS as GROUPS, GAIN_NAMES  # noqa: E402
 #: Eq 12–14 scale of each group relative to the extensor gains (P, D).
 PATTERN_SCALE: dict[str, float] = {
     g: (0.2 if g == "biarticular" else 1.0 if g.endswith("_ext") else 0.5) for g in GROUPS

@@ -26,6 +26,8 @@ import sys
 import threading
 import time
 
+from stance_sim.contract import CONTROLLERS
+
 RECORDER_NODE = "stance_recorder"
 
 
@@ -137,10 +139,9 @@ class GraphMonitor:
         self.wall0 = time.monotonic()
         self._last_print = time.monotonic()
         self.node.create_subscription(DiagnosticStatus, rc.TOPIC_STATUS, self._status, rc.QOS_STATUS)
-        self.graph_topics = {rc.TOPIC_CLOCK, rc.TOPIC_MUSCLE_STATES, rc.TOPIC_FIBER_STATES,
-                             rc.TOPIC_ACTIVATION, rc.TOPIC_JOINT_STATES, rc.TOPIC_COM,
-                             rc.TOPIC_COM_VELOCITY, rc.TOPIC_COP, rc.TOPIC_GRF_RIGHT, rc.TOPIC_GRF_LEFT,
-                             rc.TOPIC_STATUS, rc.TOPIC_EXCITATION}
+        from stance_sim.contract import GRAPH_TOPICS
+
+        self.graph_topics = set(GRAPH_TOPICS)
 
     def _status(self, msg) -> None:
         vals = {kv.key: kv.value for kv in msg.values}
@@ -215,9 +216,11 @@ class GraphMonitor:
 
 def _parse(argv):
     p = argparse.ArgumentParser(prog="stance-graph", description=__doc__.splitlines()[0])
-    p.add_argument("--preset", default="", help="preset YAML (initial state and controller values)")
+    p.add_argument("--preset", default="default",
+                   help="preset YAML or shipped preset name (initial state and controller values; "
+                        "default: models/presets/default.yaml)")
     p.add_argument("--duration", type=float, default=5.0, help="episode length, s of sim time")
-    p.add_argument("--controller", default="neural", choices=("neural", "pd"))
+    p.add_argument("--controller", default="neural", choices=CONTROLLERS)
     p.add_argument("--real-time-factor", type=float, default=0.0, help="0 = as fast as possible")
     p.add_argument("--excitation-timeout", type=float, default=10.0, help="wall s")
     p.add_argument("--display-decimation", type=int, default=1)
@@ -242,13 +245,21 @@ def _parse(argv):
 
 def main(argv: list[str] | None = None) -> int:
     args = _parse(sys.argv[1:] if argv is None else argv)
-    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    from stance_sim.ros_common import ensure_localhost_discovery
+
+    ensure_localhost_discovery()
     env = dict(os.environ)
     if args.domain_id is not None:
         env["ROS_DOMAIN_ID"] = str(args.domain_id)
-    if args.preset and not os.path.isfile(args.preset):
-        print(f"error: preset: file {args.preset!r} not found", file=sys.stderr)
-        return 2
+    if args.preset:
+        from stance_sim.errors import PresetError
+        from stance_sim.preset import resolve_preset
+
+        try:
+            args.preset = str(resolve_preset(args.preset))
+        except PresetError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
     record = args.record is not None
     if record and args.record and os.path.exists(args.record):
         print(f"error: --record: {args.record!r} already exists (the recorder creates a new bag "

@@ -10,7 +10,10 @@ from the muscle states (L m, L̇ m/s) stamped t_k, published on /stance/excitati
 With ``delay`` d = 0 (default) it is a zero-delay PD: the plant then waits for each excitation
 (a lockstep round trip per tick — correct, just slower than a delayed controller). The first d
 seconds of an episode use u_base (published when the sensing stamped 0 arrives).
-Parameters: kp, kd (dimensionless), u_base (0–1), delay (s, a multiple of the sensing period).
+Parameters: kp, kd (dimensionless), u_base (0–1), delay (s, a multiple of the sensing period);
+a change takes effect at the next episode start (the next sensing stamped 0). Topics are relative
+(``stance/muscle_states`` → ``stance/excitation``), so the node runs in any graph namespace: it
+keeps the contract of docs/own-controller.md and the graph backend can optimise kp, kd, u_base.
 """
 from __future__ import annotations
 
@@ -63,8 +66,10 @@ class PDControllerNode(Node):
         d_ns = round(v["delay"] * 1e9)
         if d_ns % per:
             raise ValueError(f"delay: {v['delay']} s is not a multiple of control_period")
-        self._per_ns, self._n_delay = per, d_ns // per
-        self._p = v
+        # applied at the next episode start (the next sensing stamped 0), never mid-episode
+        self._pending = (per, d_ns // per, v)
+        if not hasattr(self, "_p"):
+            self._per_ns, self._n_delay, self._p = self._pending
         return v
 
     def _on_set(self, params: list[Parameter]) -> SetParametersResult:
@@ -83,6 +88,7 @@ class PDControllerNode(Node):
         if k == 0 or self._L_ref is None or self._names != list(msg.name):
             if k != 0:
                 return  # wait for an episode start
+            self._per_ns, self._n_delay, self._p = self._pending
             self._names = list(msg.name)
             self._L_ref = L.copy()
             base = np.full(L.shape, self._p["u_base"])

@@ -14,6 +14,8 @@ import numpy as np
 import yaml
 from rosbags.highlevel import AnyReader
 
+from stance_sim import contract as _C
+
 from .bagwriter import BagWriter, typestore
 
 
@@ -61,9 +63,10 @@ class StanceRecording:
         return None
 
 
-TOPIC_OF = {"com": "/stance/com", "com_velocity": "/stance/com_velocity", "cop": "/stance/cop",
-            "joints": "/joint_states", "activation": "/stance/activation", "clock": "/clock",
-            "status": "/stance/status"}
+TOPIC_OF = {k: _C.absolute(t) for k, t in (
+    ("com", _C.TOPIC_COM), ("com_velocity", _C.TOPIC_COM_VELOCITY), ("cop", _C.TOPIC_COP),
+    ("joints", _C.TOPIC_JOINT_STATES), ("activation", _C.TOPIC_ACTIVATION), ("clock", _C.TOPIC_CLOCK),
+    ("status", _C.TOPIC_STATUS))}
 
 
 def _level(v) -> int:

@@ -22,7 +22,6 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PointStamped, Vector3Stamped
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
@@ -166,17 +165,11 @@ class EvaluatorNode(Node):
 
 
 def main(argv: list[str] | None = None) -> int:
-    rclpy.init(args=sys.argv if argv is None else ["stance-evaluator", *argv])
-    node = EvaluatorNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
-    return 0
+    """Console entry point `stance-evaluator` (through ``stance_sim.ros_common.run_main``)."""
+    from stance_sim.ros_common import run_main
+
+    return run_main(EvaluatorNode, sys.argv if argv is None else ["stance-evaluator", *argv],
+                    executor="single")
 
 
 if __name__ == "__main__":

@@ -23,7 +23,6 @@ from __future__ import annotations
 import argparse
 import datetime
 import math
-import signal
 import time
 import struct
 import sys
@@ -31,15 +30,19 @@ import threading
 
 import rclpy
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.signals import SignalHandlerOptions
+
+from stance_sim import contract as _C
+from stance_sim.contract import STORAGES, check_choice
 
 from .bagwriter import BagWriter, make_qos
 from .topics import CONTRACT_TOPICS, qos_for, ros_type_to_rclpy
 
 _PENDING_MAX = 100_000
+#: Display-only topics that discovery leaves out (RViz markers are derived from the recorded
+#: streams; `stance-render` redraws them from the bag). Name them in ``topics`` to record them.
+NOT_DISCOVERED = frozenset({_C.absolute(_C.TOPIC_MARKERS)})
 
 
 def clock_ns_from_cdr(data: bytes) -> int:
@@ -100,8 +103,7 @@ class RecorderNode(Node):
         v = {n: changes[n] if n in changes else self.get_parameter(n).value for n in names}
         if not isinstance(v["output"], str) or not v["output"]:
             raise ValueError(f"output: must be a non-empty directory path, got {v['output']!r}")
-        if v["storage"] not in ("mcap", "sqlite3"):
-            raise ValueError(f"storage: must be 'mcap' or 'sqlite3', got {v['storage']!r}")
+        check_choice("storage", v["storage"], STORAGES)
         topics = v["topics"]
         if isinstance(topics, str) or not all(isinstance(t, str) and t.startswith("/") for t in topics or []) \
                 or not topics:
@@ -160,7 +162,7 @@ class RecorderNode(Node):
 
     def _discover(self) -> None:
         for name, types in self.get_topic_names_and_types():
-            if (name.startswith("/stance/") and name not in self._subs) or \
+            if (name.startswith("/stance/") and name not in self._subs and name not in NOT_DISCOVERED) or \
                     (name in self._subs and self._subs[name] is None):
                 if types:
                     self._subs.pop(name, None)
@@ -244,7 +246,7 @@ def drain(node: "RecorderNode", ex, quiet: float = 0.5, limit: float = 2.0,
 def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
     p = argparse.ArgumentParser(prog="stance-record", description=__doc__.split("\n")[0])
     p.add_argument("-o", "--output", help="bag directory to create (must not exist)")
-    p.add_argument("--storage", choices=["mcap", "sqlite3"], help="storage plugin (default mcap)")
+    p.add_argument("--storage", choices=STORAGES, help="storage plugin (default mcap)")
     p.add_argument("--topics", nargs="+", help="topics to record (default: the contract topics)")
     p.add_argument("--duration", type=float, help="stop after this many seconds of sim time")
     p.add_argument("--no-discover", action="store_true", help="do not add new /stance/* topics")
@@ -252,38 +254,30 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Console entry point `stance-record` (through ``stance_sim.ros_common.run_main``)."""
+    from stance_sim.ros_common import run_main
+
     argv = sys.argv[1:] if argv is None else argv
     args, ros_args = parse_args(argv)
-    stop = threading.Event()
-    signals = [0]
 
-    def on_signal(signum, _frame):
-        signals[0] += 1
-        stop.set()
-
-    rclpy.init(args=["stance-record", *ros_args], signal_handler_options=SignalHandlerOptions.NO)
-    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-    node = None
-    try:
-        node = RecorderNode(output=args.output, storage=args.storage, topics=args.topics,
-                            duration=args.duration, discover=False if args.no_discover else None)
-        ex = SingleThreadedExecutor()
-        ex.add_node(node)
-        while not stop.is_set() and not node.done.is_set() and rclpy.ok():
+    def body(node, ex, stopped) -> None:
+        while not stopped() and not node.done.is_set() and rclpy.ok():
             ex.spin_once(timeout_sec=0.1)
-        if stop.is_set() and not node.done.is_set():
-            drain(node, ex, interrupted=lambda: signals[0] > 1)
-    finally:
-        if node is not None:
-            counts = node.close()
-            node.get_logger().info(f"bag closed: {node.output} ({sum(counts.values())} messages)")
-            print(f"stance-record: wrote {sum(counts.values())} messages to {node.output}", flush=True)
-            node.destroy_node()
-        for s, h in old.items():
-            signal.signal(s, h)
-        if rclpy.ok():
-            rclpy.shutdown()
-    return 0
+
+    def on_signal(node, ex, signalled_twice) -> None:
+        if not node.done.is_set():
+            drain(node, ex, interrupted=signalled_twice)
+
+    def finish(node) -> None:
+        counts = node.close()
+        node.get_logger().info(f"bag closed: {node.output} ({sum(counts.values())} messages)")
+        print(f"stance-record: wrote {sum(counts.values())} messages to {node.output}", flush=True)
+
+    return run_main(lambda: RecorderNode(output=args.output, storage=args.storage, topics=args.topics,
+                                         duration=args.duration,
+                                         discover=False if args.no_discover else None),
+                    ["stance-record", *ros_args], executor="single", body=body,
+                    on_signal=on_signal, finish=finish)
 
 
 if __name__ == "__main__":

@@ -9,13 +9,11 @@ possible). QoS: reliable, keep-last 100 (10 for /stance/status), volatile.
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
 import time
 
 import rclpy
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 from rosbags.highlevel import AnyReader
 
 from .bagio import find_bag
@@ -83,23 +81,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--topics", nargs="+", help="topics to replay (default: all; /clock always)")
     p.add_argument("--loop", action="store_true")
     args, ros_args = p.parse_known_args(sys.argv[1:] if argv is None else argv)
-    stop = []
-    rclpy.init(args=["stance-replay", *ros_args], signal_handler_options=SignalHandlerOptions.NO)
-    old = {s: signal.signal(s, lambda *_: stop.append(1)) for s in (signal.SIGINT, signal.SIGTERM)}
-    node = Node("stance_replay")
-    try:
-        n = replay(node, args.bag, args.rate, args.topics, args.loop, should_stop=lambda: bool(stop))
+    from stance_sim.ros_common import run_main
+
+    def body(node, _ex, stopped) -> int:
+        n = replay(node, args.bag, args.rate, args.topics, args.loop, should_stop=stopped)
         print(f"stance-replay: published {n} messages", flush=True)
-    except ValueError as exc:
-        print(f"stance-replay: error: {exc}", file=sys.stderr)
-        return 2
-    finally:
-        node.destroy_node()
-        for s, h in old.items():
-            signal.signal(s, h)
-        if rclpy.ok():
-            rclpy.shutdown()
-    return 0
+        return 0
+
+    return run_main(lambda: Node("stance_replay"), ["stance-replay", *ros_args], body=body)
 
 
 if __name__ == "__main__":

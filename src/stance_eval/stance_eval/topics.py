@@ -1,4 +1,4 @@
-"""The live graph's topic contract (docs/architecture.md, "ROS 2 interface") and recording QoS.
+"""The live graph's topic contract (names from ``stance_sim.contract``) and recording QoS.
 
 Pure data, no rclpy: names and ROS 2 type names ("pkg/msg/Type", the form rosbag2 stores).
 """
@@ -6,26 +6,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-CONTRACT_TOPICS: dict[str, str] = {
-    "/clock": "rosgraph_msgs/msg/Clock",
-    "/stance/muscle_states": "sensor_msgs/msg/JointState",
-    "/stance/fiber_states": "sensor_msgs/msg/JointState",
-    "/stance/activation": "sensor_msgs/msg/JointState",
-    "/joint_states": "sensor_msgs/msg/JointState",
-    "/stance/com": "geometry_msgs/msg/PointStamped",
-    "/stance/com_velocity": "geometry_msgs/msg/Vector3Stamped",
-    "/stance/cop": "geometry_msgs/msg/PointStamped",
-    "/stance/grf/right": "geometry_msgs/msg/WrenchStamped",
-    "/stance/grf/left": "geometry_msgs/msg/WrenchStamped",
-    "/stance/status": "diagnostic_msgs/msg/DiagnosticStatus",
-    "/stance/excitation": "sensor_msgs/msg/JointState",
-}
+from stance_sim import contract as _C
+
+CONTRACT_TOPICS: dict[str, str] = dict(_C.GRAPH_TOPICS)
 """Topic → type of every topic the recorder takes by default (all /stance/*, /joint_states, /clock)."""
 
-METRICS_TOPIC = "/stance/eval/metrics"
+METRICS_TOPIC = _C.absolute(_C.TOPIC_METRICS)
 """Where the evaluator node publishes its end-of-episode metrics (std_msgs/String, JSON)."""
 
-METRICS_TYPE = "std_msgs/msg/String"
+METRICS_TYPE = _C.METRICS_TYPE
 
 
 @dataclass(frozen=True)
@@ -37,13 +26,13 @@ class QosSpec:
     depth: int = 100
 
 
-DEFAULT_QOS = QosSpec()
-STATUS_QOS = QosSpec(depth=10)
+DEFAULT_QOS = QosSpec(depth=_C.QOS_RECORD.depth)
+STATUS_QOS = QosSpec(depth=_C.QOS_RECORD_STATUS.depth)
 
 
 def qos_for(topic: str) -> QosSpec:
     """Recording QoS for a topic: depth 100 for per-tick topics, 10 for the status topic."""
-    return STATUS_QOS if topic == "/stance/status" else DEFAULT_QOS
+    return STATUS_QOS if _C.record_qos(topic) is _C.QOS_RECORD_STATUS else DEFAULT_QOS
 
 
 def ros_type_to_rclpy(msgtype: str) -> type:

@@ -119,31 +119,28 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--exit-after", type=int, default=None,
                     help="fault injection for tests: leave the graph instead of answering request N+1")
     args, ros_args = ap.parse_known_args(argv if argv is not None else sys.argv[1:])
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
-    rclpy.init(args=["--ros-args", *ros_args] if ros_args and ros_args[0] != "--ros-args" else (ros_args or None))
-    node = rclpy.create_node(WORKER_PREFIX + (args.suffix or default_suffix()))
-    worker = EpisodeWorker(node, build_kernels([k for k in args.kernels.split(",") if k],
-                                               args.model, args.nthread), exit_after=args.exit_after,
-                           nthread=args.nthread)
-    ex = SingleThreadedExecutor()
-    ex.add_node(node)
-    node.get_logger().info(f"ready: kernels {sorted(worker.kernels)}")
-    print(f"READY {node.get_name()}", flush=True)
-    try:
-        while rclpy.ok() and not worker.leave_requested:
-            ex.spin_once(timeout_sec=0.1)
-    except KeyboardInterrupt:
-        pass
-    finally:
-        ex.remove_node(node)
-        node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
-    if worker.leave_requested:
-        # stay alive briefly off the graph, then vanish: the optimizer must notice via the graph
-        os._exit(3)
-    return 0
+    from stance_sim.ros_common import run_main
+    state: dict[str, Any] = {}
+
+    def make_node():
+        import rclpy
+        node = rclpy.create_node(WORKER_PREFIX + (args.suffix or default_suffix()))
+        worker = state["worker"] = EpisodeWorker(
+            node, build_kernels([k for k in args.kernels.split(",") if k], args.model, args.nthread),
+            exit_after=args.exit_after, nthread=args.nthread)
+        node.get_logger().info(f"ready: kernels {sorted(worker.kernels)}")
+        print(f"READY {node.get_name()}", flush=True)
+        return node
+
+    def after_shutdown(_node) -> None:
+        if state["worker"].leave_requested:
+            # stay alive briefly off the graph, then vanish: the optimizer must notice via the graph
+            os._exit(3)
+
+    ros = ["stance-worker", "--ros-args", *ros_args] if ros_args and ros_args[0] != "--ros-args" \
+        else ["stance-worker", *ros_args]
+    return run_main(make_node, ros, until=lambda _n: state["worker"].leave_requested,
+                    executor="single", after_shutdown=after_shutdown)
 
 
 if __name__ == "__main__":

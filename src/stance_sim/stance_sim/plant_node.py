@@ -14,18 +14,29 @@ Timing and determinism
   * If the excitation for the current tick does not arrive within ``excitation_timeout`` wall
     seconds, the episode ends with status ERROR 'controller_timeout'. A diverging simulation ends
     it with 'diverged'. Stepping is driven from message callbacks and a steady-clock (wall) timer.
+
+Defaults and names
+  * With no parameters the node runs the shipped preset (``preset: default`` =
+    models/presets/default.yaml: its initial posture, activation = its u_ff); ``preset: ''`` uses
+    ``initial_posture`` / ``initial_activation`` instead.
+  * Topic and service names are relative (``stance_sim.contract``): in the root namespace they are
+    ``/stance/...``, ``/joint_states`` and ``/clock``; started with ``-r __ns:=/g1`` every one of
+    them, /clock included, moves under ``/g1`` (one graph per namespace on one domain).
+  * RViz markers (``stance_sim.markers``) go out every ``marker_period`` sim s, built only while
+    ``stance/markers`` has a subscriber.
 """
 from __future__ import annotations
 
 import math
-import os
 import sys
 import time
 from typing import Any
 
 import numpy as np
 
+from stance_sim import contract as C
 from stance_sim import ros_common as rc
+from stance_sim.errors import StanceError
 
 from rclpy.clock import ClockType  # noqa: E402
 from rclpy.clock import Clock  # noqa: E402
@@ -39,6 +50,7 @@ from geometry_msgs.msg import PointStamped, Vector3Stamped, WrenchStamped  # noq
 from rosgraph_msgs.msg import Clock as ClockMsg  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 from std_srvs.srv import Trigger  # noqa: E402
+from visualization_msgs.msg import MarkerArray  # noqa: E402
 
 N_JOINTS = 7
 
@@ -97,6 +109,8 @@ class PlantNode(Node):
         self._pub_grf = (self.create_publisher(WrenchStamped, rc.TOPIC_GRF_RIGHT, rc.QOS_DISPLAY),
                          self.create_publisher(WrenchStamped, rc.TOPIC_GRF_LEFT, rc.QOS_DISPLAY))
         self._pub_status = self.create_publisher(DiagnosticStatus, rc.TOPIC_STATUS, rc.QOS_STATUS)
+        self._pub_markers = self.create_publisher(MarkerArray, rc.TOPIC_MARKERS, rc.QOS_MARKERS)
+        self._markers = None  # MarkerBuilder, made at the first subscribed display frame
         self.create_subscription(JointState, rc.TOPIC_EXCITATION, self._on_excitation, rc.QOS_STREAM)
         self.create_service(Trigger, rc.SRV_RESET, self._srv_reset)
         self.create_service(Trigger, rc.SRV_START, self._srv_start)
@@ -120,7 +134,9 @@ class PlantNode(Node):
         d("limit_forces", True, _desc("apply the model card's coordinate limit forces (knees, lumbar; at reset)"))
         d("timestep", 0.0005, _desc("physics time step, s (at reset)"))
         d("control_period", 0.001, _desc("control tick, s; a multiple of timestep (at reset)"))
-        d("preset", "", _desc("preset YAML: initial posture and activation from it (at reset)"))
+        d("preset", C.DEFAULT_PRESET, _desc("preset YAML path or shipped preset name: initial posture "
+                                            "and activation from it; '' = initial_posture and "
+                                            "initial_activation (at reset)"))
         d("initial_posture", [0.0] * N_JOINTS,
           _desc("7 joint angles, rad, JOINT_NAMES order (ignored when preset is set; at reset)"))
         d("initial_activation", [0.01], _desc("1 or 70 initial activations (at reset)"))
@@ -133,6 +149,8 @@ class PlantNode(Node):
         d("display_decimation", 1, _desc("publish fibre states, activation, joint states, CoM, "
                                          "CoP and GRF every N ticks (1 = every tick)"))
         d("status_period", 0.1, _desc("sim s between periodic status messages"))
+        d("marker_period", 0.04, _desc("sim s between RViz MarkerArrays on stance/markers "
+                                       "(0 = none; built only while subscribed)"))
         d("exit_on_end", False, _desc("exit the process when the episode ends (stance-graph sets it); "
                                       "prints one 'STANCE_RESULT {json}' line first"))
 
@@ -141,7 +159,7 @@ class PlantNode(Node):
         names = ("model", "muscle_set", "tendon", "limit_forces", "timestep", "control_period", "preset",
                  "initial_posture", "initial_activation", "duration", "real_time_factor",
                  "excitation_timeout", "autostart", "stop_on_failure", "display_decimation",
-                 "status_period", "exit_on_end")
+                 "status_period", "exit_on_end", "marker_period")
         v = {n: changes[n] if n in changes else self.get_parameter(n).value for n in names}
         from stance_sim.timing import ticks
 
@@ -155,10 +173,8 @@ class PlantNode(Node):
             raise ValueError(f"control_period: {exc}") from None
         if not isinstance(v["limit_forces"], bool):
             raise ValueError(f"limit_forces: must be a bool, got {v['limit_forces']!r}")
-        if v["tendon"] not in ("compliant", "rigid"):
-            raise ValueError(f"tendon: must be 'compliant' or 'rigid', got {v['tendon']!r}")
-        if v["muscle_set"] not in ("gait2392", "toy"):
-            raise ValueError(f"muscle_set: must be 'gait2392' or 'toy', got {v['muscle_set']!r}")
+        C.check_choice("tendon", v["tendon"], C.TENDONS)
+        C.check_choice("muscle_set", v["muscle_set"], C.MUSCLE_SETS)
         post = np.asarray(list(v["initial_posture"]), dtype=float)
         if post.shape != (N_JOINTS,) or not np.isfinite(post).all():
             raise ValueError(f"initial_posture: need {N_JOINTS} finite angles (rad), got {list(post)}")
@@ -181,8 +197,15 @@ class PlantNode(Node):
             raise ValueError(f"display_decimation: must be an integer ≥ 1, got {v['display_decimation']!r}")
         if not (math.isfinite(v["status_period"]) and v["status_period"] > 0):
             raise ValueError(f"status_period: must be > 0 s, got {v['status_period']!r}")
-        if v["preset"] and not os.path.isfile(v["preset"]):
-            raise ValueError(f"preset: file {v['preset']!r} not found")
+        if not (math.isfinite(v["marker_period"]) and v["marker_period"] >= 0):
+            raise ValueError(f"marker_period: must be ≥ 0 s (0 = no markers), got {v['marker_period']!r}")
+        if v["preset"]:
+            from stance_sim.preset import resolve_preset
+
+            try:
+                v["preset"] = str(resolve_preset(v["preset"]))
+            except StanceError as exc:
+                raise ValueError(str(exc)) from None
         v["initial_posture"] = post
         v["initial_activation"] = act
         return v
@@ -202,16 +225,15 @@ class PlantNode(Node):
         """(initial posture (7,) rad, initial activation (70,)) of a preset: its initial posture and
         its u_ff expanded to the muscles (as the optimizer's episodes start); a gains-only preset
         keeps the ``initial_activation`` parameter."""
-        from stance_controller.neural import expand_pairs  # lazy: only with a preset
-        from stance_controller.preset import load_preset
+        from stance_sim.preset import initial_state, load_preset, resolve_preset
 
         model = self._model
         pairs = list(model.pair_names) if model is not None else None
-        p = load_preset(path, pair_names=pairs)
-        posture = p.posture_array("initial")
-        if p.complete and model is not None:
-            act = expand_pairs(p.u_ff_array(pairs), model.pair_index)[0]
-        else:
+        p = load_preset(resolve_preset(path), pair_names=pairs)
+        if model is None:
+            return p.posture_array("initial"), np.asarray(self._settings["initial_activation"], float)
+        posture, act = initial_state(p, pairs, model.pair_index)
+        if act is None:
             act = np.asarray(self._settings["initial_activation"], dtype=float)
         return posture, act
 
@@ -449,6 +471,8 @@ class PlantNode(Node):
         m = self._m_muscle
         rc.fill_joint_state(m, ns, None, s.mt_length[0], s.mt_velocity[0], s.tendon_force[0])
         self._pub_muscle.publish(m)
+        if self._marker_every and k % self._marker_every == 0:
+            self._publish_markers(s, ns)
         if k % self._settings["display_decimation"]:
             return
         m = self._m_fiber
@@ -478,12 +502,29 @@ class PlantNode(Node):
             m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z = (float(x) for x in w[3:])
             self._pub_grf[foot].publish(m)
 
+    def _publish_markers(self, s, ns: int) -> None:
+        """The RViz MarkerArray of this tick, built only while someone subscribes."""
+        if self._pub_markers.get_subscription_count() == 0:
+            return
+        if self._markers is None or self._markers_model is not self._model:
+            from stance_sim.markers import MarkerBuilder
+
+            self._markers, self._markers_model = MarkerBuilder(self._model), self._model
+        self._pub_markers.publish(self._markers.build(s, ns, self.state))
+
+    @property
+    def _marker_every(self) -> int:
+        """Ticks between marker frames (0 = none)."""
+        per = self._settings["marker_period"]
+        return max(1, round(per / self._period_s)) if per > 0 else 0
+
     def status_values(self) -> dict[str, str]:
         """The key/values of the status message (all str, numbers in repr for exactness)."""
         t = float(self._sensing.t[0]) if self._sensing is not None else 0.0
         return {"state": self.state, "episode": str(self.episode), "time": repr(t),
                 "tick": str(self._k), "t_fail": repr(self._t_fail),
-                "j_stability": repr(self._j_stab), "rejected": str(self.rejected)}
+                "j_stability": repr(self._j_stab), "rejected": str(self.rejected),
+                "q": ",".join(repr(float(x)) for x in self._sensing.q[0]) if self._sensing is not None else ""}
 
     def result(self) -> dict:
         """The episode outcome: episode, reason ('' = stood / completed), level, time (s),

@@ -7,7 +7,14 @@ gains (``gains.GAIN_NAMES``, dimensionless) and provenance. ``kind: gains_only``
 u_ff (e.g. gains published without their u_ff); they cannot drive a controller on their own.
 
 The ``validate_*`` functions raise :class:`stance_sim.errors.PresetError` naming the field and are
-meant for ROS parameter callbacks as well as for files.
+meant for ROS parameter callbacks as well as for files. The module lives in stance_sim so that the
+plant (initial posture and activation) and the controllers read presets with one loader;
+``stance_controller.preset`` re-exports it. A preset is named by a path or, for the shipped ones,
+by its name in models/presets (:func:`resolve_preset`: ``default`` is models/presets/default.yaml)::
+
+    from stance_sim.preset import load_preset, resolve_preset
+    p = load_preset(resolve_preset("default"))
+    p.posture_array("initial"), p.u_ff["soleus"], p.gains["kp_ankle_ext"]
 """
 from __future__ import annotations
 
@@ -22,10 +29,9 @@ from typing import Any
 import numpy as np
 import yaml
 
+from stance_sim.contract import DEFAULT_PRESET, GAIN_NAMES, MODELS, MUSCLE_SETS, PRESET_KINDS
 from stance_sim.errors import PresetError
 from stance_sim.timing import ticks
-
-from .gains import GAIN_NAMES
 
 #: Joint coordinates of a posture, in ``stance_sim.model.JOINT_NAMES`` order (paper q1..q7).
 JOINT_NAMES: tuple[str, ...] = (
@@ -33,9 +39,7 @@ JOINT_NAMES: tuple[str, ...] = (
     "hip_flexion_l", "knee_angle_l", "ankle_angle_l",
 )
 N_PAIRS = 35
-MODELS = ("stance70",)
-MUSCLE_SETS = ("gait2392", "toy")
-KINDS = ("full", "gains_only")
+KINDS = PRESET_KINDS
 TOP_KEYS = ("name", "kind", "model", "muscle_set", "delays", "posture", "u_ff", "gains", "provenance")
 _NAME_RE = re.compile(r"^[A-Za-z0-9_.\-]+$")
 
@@ -265,3 +269,44 @@ def save_preset(preset: Preset, path: str | Path) -> None:
     doc = preset.to_dict()
     validate(doc)  # refuse to write what could not be read back
     Path(path).write_text(yaml.safe_dump(doc, sort_keys=False, default_flow_style=False))
+
+
+def presets_dir() -> Path:
+    """The shipped presets' folder (models/presets beside the model card, see stance_sim.model.model_dir)."""
+    from stance_sim.model import model_dir
+
+    return Path(model_dir()) / "presets"
+
+
+def resolve_preset(value: str | Path) -> Path:
+    """A preset file from a path, or from the name of a shipped preset (``default`` →
+    models/presets/default.yaml); PresetError naming the value when neither exists."""
+    p = Path(value)
+    if p.is_file():
+        return p
+    name = str(value)
+    if name and "/" not in name and not name.endswith((".yaml", ".yml")):
+        try:
+            shipped = presets_dir() / f"{name}.yaml"
+        except Exception as exc:  # no model folder at all
+            raise PresetError(f"preset: {name!r} is not a file and the shipped presets are not found ({exc})") from None
+        if shipped.is_file():
+            return shipped
+        names = sorted(q.stem for q in presets_dir().glob("*.yaml"))
+        raise PresetError(f"preset: {name!r} is neither a file nor a shipped preset ({', '.join(names)})")
+    raise PresetError(f"preset: file {name!r} not found")
+
+
+def default_preset_path() -> Path:
+    """The preset a node runs when given none: models/presets/default.yaml."""
+    return resolve_preset(DEFAULT_PRESET)
+
+
+def initial_state(preset: Preset, pair_names: Sequence[str], pair_index: Sequence[int]
+                  ) -> tuple[np.ndarray, np.ndarray | None]:
+    """(initial posture (7,) rad, initial activation (70,) or None for a gains-only preset): the
+    preset's initial posture and its u_ff per muscle, as the optimizer's episodes start."""
+    posture = preset.posture_array("initial")
+    if not preset.complete:
+        return posture, None
+    return posture, preset.u_ff_array(pair_names)[np.asarray(pair_index)]

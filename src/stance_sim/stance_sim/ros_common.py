@@ -1,4 +1,5 @@
-"""Shared ROS 2 plumbing for the stance nodes: topic names, QoS, sim-time stamps, executors, main().
+"""Shared ROS 2 plumbing for the stance nodes: the contract's names and QoS as rclpy objects, sim-time
+stamps, executors, and ``run_main``, the body of every console entry point.
 
 Everything here is transport only (no physics). Sim time is carried as integer nanoseconds so
 that the stamp of control tick k is exactly ``k * period_ns`` and maps back to k without rounding.
@@ -34,61 +35,46 @@ from rclpy.qos import (  # noqa: E402
     ReliabilityPolicy,
 )
 
-# --- names --------------------------------------------------------------------------------------
-TOPIC_CLOCK = "/clock"
-TOPIC_MUSCLE_STATES = "/stance/muscle_states"
-TOPIC_FIBER_STATES = "/stance/fiber_states"
-TOPIC_ACTIVATION = "/stance/activation"
-TOPIC_JOINT_STATES = "/joint_states"
-TOPIC_COM = "/stance/com"
-TOPIC_COM_VELOCITY = "/stance/com_velocity"
-TOPIC_COP = "/stance/cop"
-TOPIC_GRF_RIGHT = "/stance/grf/right"
-TOPIC_GRF_LEFT = "/stance/grf/left"
-TOPIC_STATUS = "/stance/status"
-TOPIC_EXCITATION = "/stance/excitation"
-SRV_RESET = "/stance/plant/reset"
-SRV_START = "/stance/plant/start"
-SRV_STOP = "/stance/plant/stop"
-WORLD_FRAME = "world"
-PELVIS_NAMES = ("pelvis_tx", "pelvis_ty", "pelvis_tilt")
+# --- names (relative: a node in namespace /g1 uses /g1/stance/...; see stance_sim.contract) -----
+from stance_sim import contract as C  # noqa: E402
+from stance_sim.contract import (  # noqa: E402,F401  (re-exported: the nodes' names)
+    PELVIS_NAMES, SRV_RESET, SRV_START, SRV_STOP, STREAM_DEPTH, TOPIC_ACTIVATION, TOPIC_CLOCK,
+    TOPIC_COM, TOPIC_COM_VELOCITY, TOPIC_COP, TOPIC_EXCITATION, TOPIC_FIBER_STATES, TOPIC_GRF_LEFT,
+    TOPIC_GRF_RIGHT, TOPIC_JOINT_STATES, TOPIC_MARKERS, TOPIC_MUSCLE_STATES, TOPIC_STATUS,
+    WORLD_FRAME, QosSpec, absolute,
+)
 
 # --- QoS ----------------------------------------------------------------------------------------
-#: Depth of the per-tick streams. The plant runs at most (tau_fb + tau_trans) / period ticks ahead
-#: of the controller (80 at the defaults), so 1000 samples never overflow in normal operation.
-STREAM_DEPTH = 1000
+
+
+def qos_profile(spec: QosSpec) -> QoSProfile:
+    """The rclpy QoSProfile of a :class:`stance_sim.contract.QosSpec`."""
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=spec.depth,
+        reliability=ReliabilityPolicy.RELIABLE if spec.reliability == "reliable"
+        else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if spec.durability == "transient_local"
+        else DurabilityPolicy.VOLATILE)
+
 
 #: Per-tick data the control loop depends on (muscle states, excitation): reliable, deep history,
 #: so no sample is ever dropped and results do not depend on scheduling.
-QOS_STREAM = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST,
-    depth=STREAM_DEPTH,
-    reliability=ReliabilityPolicy.RELIABLE,
-    durability=DurabilityPolicy.VOLATILE,
-)
+QOS_STREAM = qos_profile(C.QOS_STREAM)
 #: Display / recording topics (joint states, CoM, CoP, GRF, fibre states, activation).
 QOS_DISPLAY = QOS_STREAM
-#: /clock as rclpy's time source subscribes to it (reliable, depth 1 is what rclpy uses; we keep
-#: a little history so a recorder sees every tick).
-QOS_CLOCK = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST, depth=10,
-    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE,
-)
+#: /clock (rclpy's time source subscribes to it; a little history so a recorder sees every tick).
+QOS_CLOCK = qos_profile(C.QOS_CLOCK)
 #: Status: latched (transient local), so a node that joins late sees the last episode state.
-QOS_STATUS = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST, depth=10,
-    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL,
-)
+QOS_STATUS = qos_profile(C.QOS_STATUS)
+#: RViz markers.
+QOS_MARKERS = qos_profile(C.QOS_MARKERS)
 
 # --- sim time -----------------------------------------------------------------------------------
 
 
 def period_ns(period: float) -> int:
     """Control period in integer nanoseconds; raises ValueError if it is not a whole number of ns."""
-    ns = round(period * 1e9)
-    if ns <= 0 or abs(ns - period * 1e9) > 1e-3:
-        raise ValueError(f"control_period: {period!r} s is not a positive whole number of nanoseconds")
-    return int(ns)
+    return C.period_ns(period)
 
 
 def set_stamp(stamp, ns: int) -> None:
@@ -196,34 +182,51 @@ def executor_kind_from_env() -> str:
 
 
 def run_main(make_node: Callable[[], object], args: list[str] | None = None,
-             until: Callable[[object], bool] | None = None) -> int:
-    """Console entry point body: init, build the node, spin until SIGINT/SIGTERM or until
-    ``until(node)`` is true, then destroy the node and shut down cleanly.
+             until: Callable[[object], bool] | None = None, *, executor: str | None = None,
+             body: Callable[[object, object, Callable[[], bool]], int | None] | None = None,
+             on_signal: Callable[[object, object, Callable[[], bool]], None] | None = None,
+             finish: Callable[[object], None] | None = None,
+             after_shutdown: Callable[[object], int | None] | None = None) -> int:
+    """The one body of every console entry point: LOCALHOST discovery default, init, build the
+    node, spin until SIGINT/SIGTERM or until ``until(node)`` is true, then destroy the node and
+    shut down cleanly.
 
     rclpy's own signal handlers are replaced by ones that only set a flag, checked between
     executor turns (≤ 0.1 s), so a signal never invalidates the context in the middle of a
-    callback. Bad parameters (ValueError/StanceError) exit with code 2 and one line."""
+    callback. Bad parameters or input (ValueError/StanceError) exit with code 2 and one line.
+
+    args: rclpy's argv (default ``sys.argv``: ``--ros-args`` remaps, ``-p`` parameters).
+    executor: 'events' | 'single' (default ``STANCE_EXECUTOR``, else 'events').
+    body(node, executor, stopped): replaces the spin loop (e.g. replaying a bag); its int return
+    value is the exit code. on_signal(node, executor, signalled_twice): runs after a signal ended
+    the spin (e.g. draining queues). finish(node): runs before the node is destroyed, whatever
+    happened. after_shutdown(node): runs last; an int return value replaces the exit code."""
     ensure_localhost_discovery()
     from rclpy.signals import SignalHandlerOptions
 
     rclpy.init(args=args if args is not None else sys.argv,
                signal_handler_options=SignalHandlerOptions.NO)
-    stop = {"signal": None}
+    signals = {"count": 0}
 
     def _on_signal(signum, _frame):
-        stop["signal"] = signum
+        signals["count"] += 1
 
     previous = {sig: signal.signal(sig, _on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
     node = None
-    executor = make_executor(kind=executor_kind_from_env())
+    ex = make_executor(kind=executor or executor_kind_from_env())
     code = 0
     try:
         node = make_node()
-        executor.add_node(node)
-        while rclpy.ok() and stop["signal"] is None:
-            executor.spin_once(timeout_sec=0.1)
-            if until is not None and until(node):
-                break
+        ex.add_node(node)
+        if body is not None:
+            code = body(node, ex, lambda: signals["count"] > 0) or 0
+        else:
+            while rclpy.ok() and signals["count"] == 0:
+                ex.spin_once(timeout_sec=0.1)
+                if until is not None and until(node):
+                    break
+        if signals["count"] and on_signal is not None:
+            on_signal(node, ex, lambda: signals["count"] > 1)
     except KeyboardInterrupt:
         pass
     except Exception as exc:
@@ -233,8 +236,10 @@ def run_main(make_node: Callable[[], object], args: list[str] | None = None,
         else:
             raise
     finally:
+        if node is not None and finish is not None:
+            finish(node)
         try:
-            executor.shutdown(timeout_sec=1.0)
+            ex.shutdown(timeout_sec=1.0)
         except Exception:
             pass
         if node is not None:
@@ -245,6 +250,10 @@ def run_main(make_node: Callable[[], object], args: list[str] | None = None,
         rclpy.try_shutdown()
         for sig, handler in previous.items():
             signal.signal(sig, handler)
+    if after_shutdown is not None and node is not None:
+        override = after_shutdown(node)
+        if override is not None:
+            code = override
     return code
 
 

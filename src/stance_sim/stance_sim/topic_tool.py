@@ -94,7 +94,7 @@ def qos_for_topic(node: Node, topic: str, depth: int = 100) -> QoSProfile:
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
 
 
-def wait_for_type(node: Node, topic: str, timeout: float) -> str:
+def wait_for_type(node: Node, topic: str, timeout: float, ex=None) -> str:
     """Type name of ``topic`` once a publisher shows up (raises ValueError after ``timeout`` s)."""
     deadline = time.monotonic() + timeout
     while True:
@@ -104,7 +104,10 @@ def wait_for_type(node: Node, topic: str, timeout: float) -> str:
         if time.monotonic() > deadline:
             raise ValueError(f"topic: {topic!r} not found within {timeout:g} s "
                              f"(ROS_DOMAIN_ID and discovery range must match the publisher)")
-        rclpy.spin_once(node, timeout_sec=0.1)
+        if ex is None:
+            rclpy.spin_once(node, timeout_sec=0.1)
+        else:
+            ex.spin_once(timeout_sec=0.1)
 
 
 class HzMeter:
@@ -152,62 +155,56 @@ def _parse(argv):
     return p.parse_args(argv)
 
 
+def run(args: argparse.Namespace, node: Node, ex, stopped) -> int:
+    """The chosen sub-command on ``node``, spun by ``ex`` until done or ``stopped()``."""
+    if args.cmd == "list":
+        end = time.monotonic() + args.wait
+        while time.monotonic() < end and not stopped():
+            ex.spin_once(timeout_sec=0.05)
+        for name, types in sorted(node.get_topic_names_and_types()):
+            print(f"{name} [{', '.join(types)}]" if args.show_types else name)
+        return 0
+    type_name = wait_for_type(node, args.topic, args.timeout, ex)
+    cls = get_message_class(type_name)
+    qos = qos_for_topic(node, args.topic)
+    if args.cmd == "echo":
+        state = {"n": 0}
+
+        def on_raw(data: bytes) -> None:
+            msg = deserialize_message(data, cls)
+            print(format_yaml(message_to_dict(msg, 16 if args.no_arr else None)))
+            print("---", flush=True)
+            state["n"] += 1
+
+        node.create_subscription(cls, args.topic, on_raw, qos, raw=True)
+        while rclpy.ok() and not stopped() and (args.count <= 0 or state["n"] < args.count):
+            ex.spin_once(timeout_sec=0.1)
+        return 0
+    meter = HzMeter(args.window)
+    node.create_subscription(cls, args.topic, lambda _d: meter.tick(time.monotonic()), qos, raw=True)
+    t0 = last = time.monotonic()
+    while rclpy.ok() and not stopped():
+        ex.spin_once(timeout_sec=0.05)
+        now = time.monotonic()
+        if now - last >= 1.0:
+            last = now
+            s = meter.stats()
+            if s is None:
+                print("no new messages", flush=True)
+            else:
+                print(f"average rate: {s['rate']:.3f}\n\tmin: {s['min']:.6f}s max: "
+                      f"{s['max']:.6f}s std dev: {s['std']:.6f}s window: {s['n'] + 1}", flush=True)
+        if args.duration > 0 and now - t0 >= args.duration:
+            break
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Console entry point `stance-topic` (through ``ros_common.run_main``; errors exit 2)."""
     args = _parse(sys.argv[1:] if argv is None else argv)
-    rclpy.init()
-    node = Node("stance_topic", enable_rosout=False, start_parameter_services=False)
-    try:
-        if args.cmd == "list":
-            end = time.monotonic() + args.wait
-            while time.monotonic() < end:
-                rclpy.spin_once(node, timeout_sec=0.05)
-            for name, types in sorted(node.get_topic_names_and_types()):
-                print(f"{name} [{', '.join(types)}]" if args.show_types else name)
-            return 0
-        type_name = wait_for_type(node, args.topic, args.timeout)
-        cls = get_message_class(type_name)
-        qos = qos_for_topic(node, args.topic)
-        if args.cmd == "echo":
-            state = {"n": 0}
-
-            def on_raw(data: bytes) -> None:
-                msg = deserialize_message(data, cls)
-                print(format_yaml(message_to_dict(msg, 16 if args.no_arr else None)))
-                print("---", flush=True)
-                state["n"] += 1
-
-            node.create_subscription(cls, args.topic, on_raw, qos, raw=True)
-            while rclpy.ok() and (args.count <= 0 or state["n"] < args.count):
-                rclpy.spin_once(node, timeout_sec=0.1)
-            return 0
-        meter = HzMeter(args.window)
-        node.create_subscription(cls, args.topic, lambda _d: meter.tick(time.monotonic()), qos,
-                                 raw=True)
-        t0 = time.monotonic()
-        last = t0
-        while rclpy.ok():
-            rclpy.spin_once(node, timeout_sec=0.05)
-            now = time.monotonic()
-            if now - last >= 1.0:
-                last = now
-                s = meter.stats()
-                if s is None:
-                    print("no new messages", flush=True)
-                else:
-                    print(f"average rate: {s['rate']:.3f}\n\tmin: {s['min']:.6f}s max: "
-                          f"{s['max']:.6f}s std dev: {s['std']:.6f}s window: {s['n'] + 1}",
-                          flush=True)
-            if args.duration > 0 and now - t0 >= args.duration:
-                break
-        return 0
-    except ValueError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        return 0
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    return ros_common.run_main(
+        lambda: Node("stance_topic", enable_rosout=False, start_parameter_services=False),
+        ["stance-topic"], executor="single", body=lambda node, ex, stopped: run(args, node, ex, stopped))
 
 
 if __name__ == "__main__":
