@@ -1,4 +1,4 @@
-"""Compiled kernels (numba) against the numpy reference: muscles, activation, contact, the plant.
+"""Compiled kernels (numba) against the numpy reference: muscles, activation, contact, limits, the plant.
 
 Agreement targets: tendon force within 1e-9 relative or 1e-9·F0 absolute per step and along a
 plant trajectory; contact forces within 1e-12 relative. Also: determinism (same bits on every
@@ -14,10 +14,12 @@ import numpy as np
 import pytest
 
 from stance_sim import kernels
-from stance_sim.activation import activation_step, activation_step_rows
-from stance_sim.contact import ContactParams, PlantContact, foot_wrenches, sphere_forces
+from stance_sim.activation import activation_step
+from stance_sim.contact import ContactParams, PlantContact, stiffness
 from stance_sim.errors import ModelError
-from stance_sim.muscles import MillardMuscles, MuscleParams
+from stance_sim.limits import LimitForces
+from stance_sim.muscles import A_FORCE_MIN, MillardMuscles, MuscleParams
+from stance_sim.plant import select_backend
 
 needs_numba = pytest.mark.skipif(not kernels.NUMBA_AVAILABLE, reason="numba not importable")
 
@@ -42,45 +44,43 @@ def assert_force_close(a: np.ndarray, b: np.ndarray, F0: np.ndarray, what: str =
 # ------------------------------------------------------------------------------------------
 def test_select_backend(monkeypatch):
     monkeypatch.delenv("STANCE_BACKEND", raising=False)
-    assert kernels.select_backend() == ("numba" if kernels.NUMBA_AVAILABLE else "numpy")
-    assert kernels.select_backend("numpy") == "numpy"
+    assert select_backend() == ("numba" if kernels.NUMBA_AVAILABLE else "numpy")
+    assert select_backend("numpy") == "numpy"
     monkeypatch.setenv("STANCE_BACKEND", "numpy")
-    assert kernels.select_backend() == "numpy"
-    assert MillardMuscles(random_params(3), 1).backend == "numpy"
+    assert select_backend() == "numpy"
     monkeypatch.setenv("STANCE_BACKEND", "fortran")
     with pytest.raises(ModelError, match="STANCE_BACKEND"):
-        kernels.select_backend()
+        select_backend()
     with pytest.raises(ModelError, match="backend"):
-        kernels.select_backend("cuda")
+        select_backend("cuda")
 
 
 def test_fallback_when_numba_unavailable(monkeypatch):
     """Without numba: default numpy, STANCE_BACKEND=numba warns and falls back, explicit numba raises."""
     monkeypatch.setattr(kernels, "NUMBA_AVAILABLE", False)
     monkeypatch.delenv("STANCE_BACKEND", raising=False)
-    assert kernels.select_backend() == "numpy"
-    m = MillardMuscles(random_params(3), 2)
-    assert m.backend == "numpy"
+    assert select_backend() == "numpy"
     with pytest.raises(ModelError, match="numba"):
-        MillardMuscles(random_params(3), 2, backend="numba")
+        select_backend("numba")
     monkeypatch.setenv("STANCE_BACKEND", "numba")
     with pytest.warns(RuntimeWarning, match="numba"):
-        assert kernels.select_backend() == "numpy"
+        assert select_backend() == "numpy"
 
 
 def test_import_without_numba_subprocess():
-    """A process where `import numba` fails still imports the cores and steps muscles with numpy."""
+    """A process where `import numba` fails still imports the cores and steps the reference plant."""
     code = (
         "import sys; sys.modules['numba'] = None\n"
         "import numpy as np\n"
         "from stance_sim import kernels\n"
-        "from stance_sim.muscles import MillardMuscles, MuscleParams\n"
+        "from stance_sim.model import load_model\n"
+        "from stance_sim.plant import Plant\n"
         "assert not kernels.NUMBA_AVAILABLE\n"
-        "m = MillardMuscles(MuscleParams.from_arrays([1000.0], [0.1], [0.2], [0.1]), 2)\n"
-        "assert m.backend == 'numpy'\n"
-        "m.equilibrate(np.full((2, 1), 0.3), 0.2)\n"
-        "F = m.step(np.full((2, 1), 0.3), np.zeros((2, 1)), 0.5)\n"
-        "assert np.isfinite(F).all() and F[0, 0] > 0\n"
+        "m = load_model(); p = Plant(m, 2)\n"
+        "assert p.backend == 'numpy'\n"
+        "p.reset(m.posture_vector(), 0.05)\n"
+        "s = p.step(np.full((2, 70), 0.05))\n"
+        "assert np.isfinite(s.tendon_force).all() and s.tendon_force.max() > 0\n"
         "print('ok')\n"
     )
     env = {k: v for k, v in os.environ.items() if k != "STANCE_BACKEND"}
@@ -92,11 +92,65 @@ def test_import_without_numba_subprocess():
 # ------------------------------------------------------------------------------------------
 # muscles
 # ------------------------------------------------------------------------------------------
-def _muscle_pair(p: MuscleParams, B: int, L0, a0):
-    pair = {be: MillardMuscles(p, B, 5e-4, backend=be) for be in ("numpy", "numba")}
+class RowMuscles:
+    """The compiled muscle row kernel stepping B rows, with MillardMuscles' state attributes."""
+
+    def __init__(self, ref: MillardMuscles):
+        self.ref = ref
+        self.n_extra_last = 0
+
+    def equilibrate(self, L, a):
+        B, M = L.shape
+        self.fiber_length = np.empty((B, M))
+        self.tendon_force = np.empty((B, M))
+        a = np.broadcast_to(np.asarray(a, dtype=float), (B, M))
+        r = self.ref
+        for b in range(B):
+            kernels.muscle_equilibrium_row(np.ascontiguousarray(L[b]), np.ascontiguousarray(a[b]), r._const,
+                                           r._tab, r._tab_par, A_FORCE_MIN, r.tol, r.max_extra_iters,
+                                           self.fiber_length[b], self.tendon_force[b])
+        self.fiber_length_prev = self.fiber_length.copy()
+        self.fiber_velocity = np.zeros((B, M))
+
+    def step(self, L, Ldot, a):
+        B, M = L.shape
+        a = np.broadcast_to(np.asarray(a, dtype=float), (B, M))
+        r = self.ref
+        x = np.empty((B, M))
+        v = np.empty((B, M))
+        self.n_extra_last = 0
+        for b in range(B):
+            args = (np.ascontiguousarray(L[b]), np.ascontiguousarray(a[b]))
+            if r.tendon == "compliant":
+                self.n_extra_last += kernels.muscle_row_compliant(
+                    *args, self.fiber_length[b], self.fiber_length_prev[b], r._const, r._tab, r._tab_par, r._beta,
+                    1.0 / r.dt, A_FORCE_MIN, r.tol, r.newton_iters, r.max_extra_iters, x[b], self.tendon_force[b], v[b])
+            else:
+                kernels.muscle_row_rigid(args[0], np.ascontiguousarray(Ldot[b]), args[1], r._const, r._tab, r._tab_par,
+                                         r._beta, A_FORCE_MIN, x[b], self.tendon_force[b], v[b])
+        self.fiber_length_prev = self.fiber_length
+        self.fiber_length = x
+        self.fiber_velocity = v
+        return self.tendon_force
+
+
+def _muscle_pair(p: MuscleParams, B: int, L0, a0, **kw):
+    ref = MillardMuscles(p, B, 5e-4, **kw)
+    pair = {"numpy": ref, "numba": RowMuscles(MillardMuscles(p, B, 5e-4, **kw))}
     for m in pair.values():
         m.equilibrate(L0, a0)
     return pair
+
+
+@needs_numba
+def test_muscle_equilibrium_kernel_matches_numpy():
+    p = random_params()
+    rng = np.random.default_rng(4)
+    L0 = (p.l_s * 1.02 + p.l_o * np.cos(p.alpha_o)) * (1 + 0.03 * rng.standard_normal((6, p.n_muscles)))
+    L0[0, :5] = p.l_min[:5] * 0.5
+    ms = _muscle_pair(p, 6, L0, rng.uniform(0.01, 0.5, (6, p.n_muscles)))
+    assert_force_close(ms["numba"].tendon_force, ms["numpy"].tendon_force, p.F0, "equilibrium")
+    np.testing.assert_allclose(ms["numba"].fiber_length, ms["numpy"].fiber_length, rtol=1e-12, atol=0)
 
 
 @needs_numba
@@ -120,7 +174,6 @@ def test_muscle_kernel_matches_numpy_random_inputs():
         assert_force_close(F["numba"], F["numpy"], p.F0, f"step {k}")
         np.testing.assert_allclose(ms["numba"].fiber_length, ms["numpy"].fiber_length, rtol=1e-9, atol=0)
         np.testing.assert_allclose(ms["numba"].fiber_velocity, ms["numpy"].fiber_velocity, rtol=1e-6, atol=1e-9)
-        np.testing.assert_allclose(ms["numba"].pennation, ms["numpy"].pennation, rtol=1e-12, atol=1e-15)
         assert ms["numba"].n_extra_last == ms["numpy"].n_extra_last
         extra += ms["numpy"].n_extra_last
         floor += int((ms["numpy"].fiber_length == p.l_min).sum())
@@ -131,14 +184,13 @@ def test_muscle_kernel_matches_numpy_random_inputs():
 
 @needs_numba
 def test_muscle_kernel_edge_inputs_and_policy():
-    """NaN inputs propagate like numpy; fewer fixed iterations (more bracketed work) still agree."""
+    """NaN inputs propagate like numpy; other fixed-iteration counts (more bracketed work) still agree;
+    the rigid tendon's closed form agrees."""
     p = random_params(20, seed=5)
     B = 4
     L0 = np.broadcast_to(p.l_s * 1.03 + p.l_o, (B, 20)).copy()
     for iters in (0, 1, 3):
-        ms = {be: MillardMuscles(p, B, 5e-4, backend=be, newton_iters=iters) for be in ("numpy", "numba")}
-        for m in ms.values():
-            m.equilibrate(L0, 0.1)
+        ms = _muscle_pair(p, B, L0, 0.1, newton_iters=iters)
         L = L0 * 1.01
         L[1, 3] = np.nan
         with np.errstate(invalid="ignore"):
@@ -146,83 +198,113 @@ def test_muscle_kernel_edge_inputs_and_policy():
         assert np.isnan(F["numba"][1, 3]) and np.isnan(F["numpy"][1, 3])
         assert_force_close(F["numba"], F["numpy"], p.F0, f"newton_iters={iters}")
         assert ms["numba"].n_extra_last == ms["numpy"].n_extra_last
+    ms = _muscle_pair(p, B, L0, 0.1, tendon="rigid")
+    rng = np.random.default_rng(1)
+    for k in range(5):
+        L = L0 * (1 + 0.02 * rng.standard_normal(L0.shape))
+        Ld = 0.3 * rng.standard_normal(L0.shape)
+        F = {be: m.step(L, Ld, 0.3).copy() for be, m in ms.items()}
+        assert_force_close(F["numba"], F["numpy"], p.F0, f"rigid step {k}")
+        np.testing.assert_allclose(ms["numba"].fiber_velocity, ms["numpy"].fiber_velocity, rtol=1e-12, atol=1e-15)
 
 
 # ------------------------------------------------------------------------------------------
-# activation
+# activation, limit forces, divergence
 # ------------------------------------------------------------------------------------------
 @needs_numba
 def test_activation_kernel_matches_numpy():
     rng = np.random.default_rng(2)
     a = rng.uniform(-0.1, 1.1, (30, 70))
     u = rng.uniform(-0.1, 1.1, (30, 70))
-    ref = activation_step(a, u, 5e-4, backend="numpy")
-    out = activation_step(a, u, 5e-4, backend="numba")
+    ref = activation_step(a, u, 5e-4)
+    out = np.empty_like(a)
+    for b in range(30):
+        kernels.activation_row(a[b], u[b], 5e-4, 0.02, 0.04, 0.01, out[b])
     np.testing.assert_allclose(out, ref, rtol=1e-14, atol=0)
-    running = rng.random(30) < 0.6
-    rows = activation_step_rows(a, u, 5e-4, running, backend="numba")
-    ref_rows = activation_step_rows(a, u, 5e-4, running, backend="numpy")
-    np.testing.assert_allclose(rows, ref_rows, rtol=1e-14, atol=0)
-    assert np.array_equal(rows[~running], a[~running])
-    assert np.isscalar(activation_step(0.2, 0.5, 5e-4)) or np.ndim(activation_step(0.2, 0.5, 5e-4)) == 0
+    inplace = a.copy()
+    kernels.activation_row(inplace[0], u[0], 5e-4, 0.02, 0.04, 0.01, inplace[0])
+    assert np.array_equal(inplace[0], out[0])
+    assert np.ndim(activation_step(0.2, 0.5, 5e-4)) == 0
+
+
+@needs_numba
+def test_limit_torque_kernel_matches_numpy():
+    card = {f"lim{i}": {"coordinate": f"c{i}", "enabled": True, "upper_limit": 0.1 * i, "lower_limit": -0.2,
+                        "upper_stiffness": 50.0 + i, "lower_stiffness": 30.0, "damping": 0.5 + i,
+                        "transition": 0.05} for i in range(3)}
+    lim = LimitForces.from_card(card)
+    rng = np.random.default_rng(6)
+    qpos = rng.uniform(-0.5, 0.6, 9)
+    qvel = rng.normal(0, 2, 9)
+    q_adr = np.array([1, 4, 7])
+    v_adr = np.array([0, 3, 8])
+    qfrc = np.zeros(9)
+    lp = np.stack([lim.upper, lim.lower, lim.k_upper, lim.k_lower, lim.damping, lim.transition])
+    kernels.limit_torques_row(qpos, qvel, q_adr, v_adr, lp, qfrc)
+    ref = lim.torque(qpos[q_adr][None], qvel[v_adr][None])[0]
+    np.testing.assert_allclose(qfrc[v_adr], ref, rtol=1e-14, atol=1e-14)
+    assert np.count_nonzero(qfrc) <= 3 and np.abs(ref).max() > 0
+
+
+@needs_numba
+def test_divergence_kernel_matches_numpy_rule():
+    rng = np.random.default_rng(9)
+    for case in range(6):
+        qpos = rng.normal(0, 1, 22)
+        qvel = rng.normal(0, 50, 22)
+        tf = rng.uniform(0, 1000, 70)
+        if case == 1:
+            qpos[3] = np.nan
+        elif case == 2:
+            qvel[0] = np.inf
+        elif case == 3:
+            qvel[5] = -250.0
+        elif case == 4:
+            tf[60] = np.nan
+        ref = not (np.isfinite(qpos).all() and np.isfinite(qvel).all()) or np.abs(qvel).max() > 200.0 \
+            or not np.isfinite(tf).all()
+        assert kernels.row_diverged(qpos, qvel, tf, 200.0) == ref, case
 
 
 # ------------------------------------------------------------------------------------------
 # contact
 # ------------------------------------------------------------------------------------------
-def _contact_inputs(B: int, S: int, seed: int):
-    rng = np.random.default_rng(seed)
-    radii = rng.uniform(0.015, 0.03, S)
-    centers = rng.normal(0.0, 0.2, (B, S, 3))
-    centers[..., 2] = radii - rng.uniform(-0.002, 0.004, (B, S))    # in and out of contact
-    vel = rng.normal(0.0, 0.3, (B, S, 3))
-    vel[0, :, 2] = 2.0          # fast separation: no suction
-    vel[1, :, :2] = 0.0         # zero slip
-    return centers, vel, radii
-
-
 @needs_numba
-@pytest.mark.parametrize("law", ["opensim", "literal"])
-def test_contact_kernels_match_numpy(law):
-    params = ContactParams(law=law, mu_s=1.1)
-    centers, vel, radii = _contact_inputs(16, 8, 4)
-    f_np, p_np = sphere_forces(centers, vel, radii, params, backend="numpy")
-    f_nb, p_nb = sphere_forces(centers, vel, radii, params, backend="numba")
-    assert (f_np[..., 2] > 0).any() and (f_np[..., 2] == 0).any()
-    np.testing.assert_allclose(f_nb, f_np, rtol=1e-12, atol=0)
-    np.testing.assert_allclose(p_nb, p_np, rtol=1e-12, atol=0)
-    idx = np.array([0, 0, 0, 0, 1, 1, 1, 1])
-    com = np.random.default_rng(5).normal(0, 0.2, (16, 2, 3))
-    w_np = foot_wrenches(f_np, p_np, com, idx, backend="numpy")
-    w_nb = foot_wrenches(f_np, p_np, com, idx, backend="numba")
-    scale = np.abs(f_np).max() * (np.abs(p_np).max() + np.abs(com).max())
-    np.testing.assert_allclose(w_nb, w_np, rtol=1e-12, atol=1e-14 * scale)
-
-
-@needs_numba
-def test_plant_contact_fused_matches_numpy():
-    """Fused contact from MuJoCo-shaped fields (sites, cvel about the root subtree CoM, xipos)."""
+@pytest.mark.parametrize("law,moving", [("opensim", False), ("literal", False), ("opensim", True)])
+def test_contact_kernel_matches_numpy(law, moving):
+    """Contact from MuJoCo-shaped fields (sites, cvel about the root subtree CoM, xipos), on a
+    still floor and on a translating support surface."""
     rng = np.random.default_rng(8)
+    params = ContactParams(law=law, mu_s=1.1)
     B, nsite, nbody = 10, 12, 5
     sites = np.array([2, 3, 4, 5, 8, 9, 10, 11])
     bodies = np.array([2, 2, 2, 2, 4, 4, 4, 4])
-    roots = np.ones(8, dtype=int)
+    roots = np.ones(8, dtype=np.int64)
     radii = rng.uniform(0.015, 0.03, 8)
+    ground = np.array([0.01, 0.0, 0.0, 0.2, 0.0, 0.0]) if moving else np.zeros(6)
     site_xpos = rng.normal(0, 0.2, (B, nsite, 3))
     site_xpos[:, sites, 2] = radii - rng.uniform(-0.002, 0.004, (B, 8))
     cvel = rng.normal(0, 0.5, (B, nbody, 6))
+    cvel[0, :, 5] = 3.0          # fast separation: no suction
     subtree_com = rng.normal(0, 0.3, (B, nbody, 3))
     xipos = rng.normal(0, 0.3, (B, nbody, 3))
     idx = np.array([0, 0, 0, 0, 1, 1, 1, 1])
-    out = {be: PlantContact(sites, bodies, roots, radii, idx, [2, 4], ContactParams(), backend=be)(
-        site_xpos, cvel, subtree_com, xipos) for be in ("numpy", "numba")}
-    (f0, p0, w0), (f1, p1, w1) = out["numpy"], out["numba"]
-    assert (f0[..., 2] > 0).any()
-    np.testing.assert_allclose(f1, f0, rtol=1e-12, atol=1e-12 * np.abs(f0).max())
-    np.testing.assert_allclose(p1, p0, rtol=1e-12, atol=0)
-    np.testing.assert_allclose(w1, w0, rtol=1e-12, atol=1e-12 * np.abs(w0).max())
+    foot_bodies = np.array([2, 4])
+    f0, p0, w0 = PlantContact(sites, bodies, roots, radii, idx, foot_bodies, params)(
+        site_xpos, cvel, subtree_com, xipos, ground=ground)
+    k = np.ascontiguousarray(stiffness(radii, params))
+    cpar = np.array([1.5 * params.dissipation, params.mu_d, params.mu_s, params.mu_v, params.v_t])
+    sph = np.empty((B, 8, 6))
+    wr = np.empty((B, 2, 6))
+    for b in range(B):
+        kernels.contact_row(site_xpos[b].ravel(), cvel[b].ravel(), subtree_com[b].ravel(), xipos[b].ravel(),
+                            sites, bodies, roots, radii, k, cpar, idx, foot_bodies, ground, sph[b], wr[b])
+    assert (f0[..., 2] > 0).any() and (f0[..., 2] == 0).any()
+    np.testing.assert_allclose(sph[..., :3], f0, rtol=1e-12, atol=1e-12 * np.abs(f0).max())
+    np.testing.assert_allclose(sph[..., 3:], p0, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(wr, w0, rtol=1e-12, atol=1e-12 * np.abs(w0).max())
     with pytest.raises(ModelError, match="radii"):
-        PlantContact(sites, bodies, roots, radii[:3], idx, [2, 4], ContactParams())
+        PlantContact(sites, bodies, roots, radii[:3], idx, foot_bodies, ContactParams())
 
 
 # ------------------------------------------------------------------------------------------
@@ -263,27 +345,10 @@ def test_plant_trajectory_numba_matches_numpy_and_is_deterministic():
         np.testing.assert_allclose(g.activation, r.activation, rtol=1e-12, atol=0)
         assert list(g.fail_reason) == list(r.fail_reason)
         np.testing.assert_array_equal(g.fail_time, r.fail_time)
-        for name in ("tendon_force", "fiber_length", "sphere_force", "q", "qdot", "com", "grf"):
+        for name in ("com", "com_vel", "cop", "grf", "mt_length", "mt_velocity", "fiber_velocity"):
+            np.testing.assert_allclose(getattr(g, name), getattr(r, name), rtol=1e-6,
+                                       atol=1e-9 * max(1.0, np.nanmax(np.abs(getattr(r, name)))), err_msg=name)
+        for name in ("tendon_force", "fiber_length", "sphere_force", "q", "qdot", "com", "com_vel", "cop", "grf"):
             assert np.array_equal(getattr(g, name), getattr(g2, name), equal_nan=True), name
         moved = max(moved, np.abs(r.q - ref[0].q).max())
     assert moved > 1e-3, "the trajectory does not move: the comparison would be vacuous"
-
-
-@needs_numba
-def test_diverged_rows_kernel_matches_numpy_rule():
-    rng = np.random.default_rng(9)
-    B = 12
-    qpos = rng.normal(0, 1, (B, 22))[:, ::2]          # strided like MuJoCo's bound rows
-    qvel = rng.normal(0, 50, (B, 10))
-    tf = rng.uniform(0, 1000, (B, 70))
-    qpos[1, 3] = np.nan
-    qvel[2, 0] = np.inf
-    qvel[3, 5] = -250.0
-    tf[4, 60] = np.nan
-    ids = np.array([0, 1, 2, 3, 4, 5, 7, 11])
-    ref = ~(np.isfinite(qpos[ids]).all(axis=1) & np.isfinite(qvel[ids]).all(axis=1))
-    ref |= np.abs(qvel[ids]).max(axis=1) > 200.0
-    ref |= ~np.isfinite(tf[ids]).all(axis=1)
-    out = np.empty(ids.size, dtype=bool)
-    kernels.diverged_rows(qpos, qvel, tf, ids, 200.0, out)
-    assert np.array_equal(out, ref) and out[1:5].all() and not out[0]

@@ -60,16 +60,16 @@ def test_plant_applies_limit_torques():
     model = load_model()
     q = model.posture_vector()
     q[2] = q[5] = np.radians(2.0)   # knees 2° hyperextended: deep inside the limit's transition
-    p = Plant(model, 1)
+    p = Plant(model, 1, control_period=0.0005, freeze_failed=False)   # one physics step per tick
     assert p.limits.coordinates
     p.reset(q, 0.05)
     for _ in range(20):
         p.step(np.full((1, 70), 0.05))
-    p._apply_forces()
-    qfrc = p.batch.bind("qfrc_applied")[0]
+    qpos, qvel = p.data[0].qpos.copy(), p.data[0].qvel.copy()   # the state the next step's forces see
+    p.step(np.full((1, 70), 0.05))
+    qfrc = p.data[0].qfrc_applied
     mjm = p.mj_model
     jid = [mujoco.mj_name2id(mjm, mujoco.mjtObj.mjOBJ_JOINT, c) for c in p.limits.coordinates]
-    qpos, qvel = p.batch.bind("qpos")[0], p.batch.bind("qvel")[0]
     expect = p.limits.torque(qpos[mjm.jnt_qposadr[jid]][None], qvel[mjm.jnt_dofadr[jid]][None])[0]
     np.testing.assert_array_equal(qfrc[mjm.jnt_dofadr[jid]], expect)
     knee = [k for k, c in enumerate(p.limits.coordinates) if c.startswith("knee")]

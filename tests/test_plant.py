@@ -15,6 +15,7 @@ from stance_sim.activation import activation_step
 from stance_sim.contact import ContactParams, flat_penetration, penetration_for_load
 from stance_sim.curves import tendon_force_length
 from stance_sim.model import JOINT_NAMES, load_model
+from stance_sim.muscles import MillardMuscles
 from stance_sim.plant import COM_FAIL_HEIGHT, Plant
 
 G = 9.80665
@@ -113,7 +114,7 @@ def test_sensing_consistency(model, q0):
     np.testing.assert_allclose(last.grf[0, 0, :3], f[:4].sum(0), rtol=1e-12, atol=1e-9)
     np.testing.assert_allclose(last.grf[0, 1, :3], f[4:].sum(0), rtol=1e-12, atol=1e-9)
     fz = f[:, 2]
-    sx = p.batch.bind("site_xpos")[0, np.asarray(model.spheres.site_ids), 0]
+    sx = p.data[0].site_xpos[np.asarray(model.spheres.site_ids), 0]
     assert last.cop[0, 2] == 0.0
     assert abs(last.cop[0, 0] - (fz * sx).sum() / fz.sum()) < 1e-4  # friction × (z = −h/2) is sub-0.1 mm
     heel = sx[[0, 4]].min()
@@ -148,18 +149,20 @@ def test_reset_at_rest_and_feet_flat(model, q0):
     # touch, and the depth spread within a foot stays below 0.8 mm over ±5° of ankle change.
     weight = p.mj_model.body_mass.sum() * abs(p.mj_model.opt.gravity[2])
     np.testing.assert_allclose(s.sphere_force[..., 2].sum(axis=1), weight, rtol=1e-9)
-    c = p.batch.bind("site_xpos")[:, np.asarray(model.spheres.site_ids), :]
+    c = np.stack([d.site_xpos for d in p.data])[:, np.asarray(model.spheres.site_ids), :]
     h = np.asarray(model.spheres.radius)[None] - c[..., 2]
     assert (0.4e-3 < h.max(axis=1)).all() and (h.max(axis=1) < 1.0e-3).all(), h
     assert (h[0] > 0).all(), h[0]
     assert (h.reshape(2, 2, 4).max(-1) - h.reshape(2, 2, 4).min(-1)).max() < 0.8e-3, h
     # muscles in equilibrium: fibre force along the tendon = tendon force
-    np.testing.assert_allclose(p.muscles.fiber_force_along_tendon(s.mt_length, s.activation),
+    m = MillardMuscles(p.muscle_params, 2)
+    m.fiber_length, m.fiber_velocity = s.fiber_length, s.fiber_velocity
+    np.testing.assert_allclose(m.fiber_force_along_tendon(s.mt_length, s.activation),
                                s.tendon_force, rtol=1e-6, atol=1e-6)
     np.testing.assert_allclose(s.mt_length, p.mt_lengths_at(post), atol=1e-9)
     # an explicit penetration puts the lowest sphere point at exactly that depth
     p.reset(post, 0.05, penetration=0.5e-3)
-    c = p.batch.bind("site_xpos")[:, np.asarray(model.spheres.site_ids), :]
+    c = np.stack([d.site_xpos for d in p.data])[:, np.asarray(model.spheres.site_ids), :]
     h = np.asarray(model.spheres.radius)[None] - c[..., 2]
     np.testing.assert_allclose(h.max(axis=1), 0.5e-3, atol=1e-12)
 
@@ -215,7 +218,7 @@ def test_divergence_is_isolated(model, q0):
     p = Plant(model, B, **MECHANICS)
     p.reset(q0, 0.05)
     seq = _run(p, u, n_before)
-    p.batch.bind("qvel")[1, 3] = np.nan  # poison one simulation's state
+    p.data[1].qvel[3] = np.nan  # poison one simulation's state
     seq += _run(p, u, n_after)
     s = seq[-1]
     assert s.failed.tolist() == [False, True, False] and s.fail_reason[1] == "diverged"
@@ -278,13 +281,13 @@ def _settle_held(model, q0, n: int, penetration: float | None = None, push: floa
     mean x of the two foot bodies per tick (m). ``push``: horizontal force on the pelvis (N)."""
     p = Plant(model, 1, **MECHANICS, failure_spheres=())
     p.reset(q0, 0.01, penetration=penetration)
-    p.batch.bind("qfrc_applied")[0, model.pelvis_dof_adr[0]] = push
+    p.data[0].qfrc_applied[model.pelvis_dof_adr[0]] = push
     u = np.full((1, 70), 0.01)
     seq, foot_x = [], []
     feet = list(model.foot_body_ids)
     for _ in range(n):
         seq.append(p.step(u))
-        foot_x.append(p.batch.bind("xipos")[0, feet, 0].mean())
+        foot_x.append(p.data[0].xipos[feet, 0].mean())
     return p, seq, np.array(foot_x)
 
 
@@ -297,7 +300,7 @@ def test_held_statics(held, q0):
     assert not seq[-1].failed.any()
     assert abs(fz[-300:].mean() - W) < 5e-3 * W, fz[-300:].mean() / W
     cop = _stack(seq, "cop")[200:, 0, 0]
-    c = p.batch.bind("site_xpos")[0, np.asarray(held.spheres.site_ids), 0]
+    c = p.data[0].site_xpos[np.asarray(held.spheres.site_ids), 0]
     assert (cop > c[[0, 4]].min()).all() and (cop < c[[3, 7]].max()).all()
     # penetrations stay within the Hertz range for a body weight shared by a few spheres
     f = _stack(seq, "sphere_force")[-300:, 0, :, 2]

@@ -23,9 +23,10 @@ from typing import Callable
 import numpy as np
 
 from stance_sim.model import JOINT_NAMES, StanceModel
-from stance_sim.plant import Plant, Sensing
+from stance_sim.plant import Plant, Sensing, tick_time
 from stance_sim.timing import ticks
 
+from . import episode_kernel
 from .neural import NeuralController
 
 #: Names recorded in EpisodeResult.trajectory (each (T, B, ...)); 't' is (T,).
@@ -163,38 +164,114 @@ def uff_norm(u_ff: np.ndarray) -> np.ndarray:
     return (u * u).sum(axis=1)
 
 
+def window_ticks(window: tuple[float, float] | None, n_ticks: int, period: float) -> tuple[int, int]:
+    """Ticks k (of the state after tick k − 1) inside the Eq 15 window: t1 < t_k ≤ t2 (+1e-12 s).
+    Returns (k0, k1), empty (1, 0) without a window."""
+    if window is None:
+        return 1, 0
+    t1, t2 = window
+    k0 = max(1, int(np.floor(t1 / period)) - 1)
+    while k0 <= n_ticks and not t1 < tick_time(k0, period):
+        k0 += 1
+    k1 = min(n_ticks, int(np.ceil(t2 / period)) + 1)
+    while k1 >= k0 and not tick_time(k1, period) <= t2 + 1e-12:
+        k1 -= 1
+    return k0, k1
+
+
 def run_episodes(
     model: StanceModel,
     spec: EpisodeSpec,
     config: EpisodeConfig = EpisodeConfig(),
     nthread: int | None = None,
     on_tick: Callable[[int, Sensing, np.ndarray], None] | None = None,
+    backend: str | None = None,
 ) -> EpisodeResult:
-    """Run B episodes in one batched plant and return their failure times and objective terms.
+    """Run B episodes and return their failure times and objective terms.
 
-    ``on_tick(k, sensing, excitation)`` (optional) sees every tick's sensing and the excitation
-    applied after it — the hook the node-graph tests use to compare trajectories.
+    Without ``record_every`` and ``on_tick``, each simulation's whole episode runs as compiled
+    code (:mod:`stance_controller.episode_kernel`) on ``nthread`` threads. Otherwise the ticks run
+    one by one from Python (same plant tick, same feedback core: the same numbers bit for bit), and
+    ``on_tick(k, sensing, excitation)`` sees every tick's sensing and the excitation applied after
+    it — the hook the node-graph tests use to compare trajectories. ``backend='numpy'`` runs the
+    plant's numpy reference (tick by tick).
+
+    The Eq 15 mean activation of a simulation is taken over the window ticks it simulated (a
+    frozen, failed simulation stops contributing at its failure).
     """
     n_muscles = len(model.muscle_names)
     spec = spec.normalised(n_muscles)
     B = spec.n
     plant = Plant(model, n_sims=B, dt=config.dt, control_period=config.control_period,
                   tendon=config.tendon, nthread=nthread, failure_spheres=config.failure_spheres,
-                  limit_forces=config.limit_forces, freeze_failed=config.stop_on_failure)
+                  limit_forces=config.limit_forces, freeze_failed=config.stop_on_failure, backend=backend)
+    try:
+        return _run(plant, model, spec, config, on_tick)
+    finally:
+        plant.close()
+
+
+def _run(plant: Plant, model: StanceModel, spec: EpisodeSpec, config: EpisodeConfig,
+         on_tick: Callable[[int, Sensing, np.ndarray], None] | None) -> EpisodeResult:
+    B = spec.n
+    n_muscles = len(model.muscle_names)
     s = plant.reset(spec.initial_posture, spec.initial_activation)
     L0 = plant.mt_lengths_at(spec.objective_posture)
+    n_ticks = ticks(config.duration, config.control_period)
+    period = config.control_period
+    k_window = window_ticks(config.activation_window, n_ticks, period)
+    q0 = s.q.copy()
+    compiled = plant.backend == "numba" and not config.record_every and on_tick is None
+    traj = None
+    if compiled:
+        out = episode_kernel.run_rows(plant, spec.u_ff, spec.kp, spec.kd, L0, 0.0,
+                                      ticks(config.tau_fb, period), ticks(config.tau_trans, period), n_ticks,
+                                      k_window)
+        j_stab, act_sum, n_window, final_q = out["j_stab"], out["act_sum"], out["n_window"], out["final_q"]
+        failed, fail_time, fail_reason = plant.failed.copy(), plant.fail_time, plant.fail_reason
+    else:
+        j_stab, act_sum, n_window, s, traj = _run_ticks(plant, spec, config, L0, q0, n_ticks, k_window, on_tick)
+        final_q, failed, fail_time, fail_reason = s.q.copy(), s.failed, s.fail_time, list(s.fail_reason)
+    t_fail = np.where(failed, fail_time, config.duration)
+    j_fail = objective_terms(t_fail, config.duration)
+    mean_act = None
+    if config.activation_window is not None:
+        with np.errstate(invalid="ignore", divide="ignore"):
+            mean_act = act_sum / np.maximum(n_window, 1)[:, None]
+        mean_act[n_window == 0] = np.nan
+    return EpisodeResult(
+        t_fail=t_fail,
+        fail_reason=list(fail_reason),
+        j_fail=j_fail,
+        j_stability=j_stab,
+        mean_activation=mean_act,
+        final_posture=final_q,
+        trajectory=traj,
+        extra={"L0": L0, "q0": q0},
+        j=episode_cost(j_fail, j_stab),
+        uff_norm=uff_norm(spec.u_ff),
+        u_ff_eq15=None if mean_act is None else mean_act.copy(),
+        seed=None if config.seed is None else int(config.seed),
+    )
+
+
+def _run_ticks(plant: Plant, spec: EpisodeSpec, config: EpisodeConfig, L0: np.ndarray, q0: np.ndarray,
+               n_ticks: int, k_window: tuple[int, int],
+               on_tick: Callable[[int, Sensing, np.ndarray], None] | None):
+    """The episode tick by tick from Python (recording, hooks, the numpy reference plant)."""
+    B = spec.n
+    n_muscles = plant.n_muscles
+    period = config.control_period
+    s = plant.sensing
     ctrl = NeuralController(
-        n_sims=B, n_muscles=n_muscles, period=config.control_period,
+        n_sims=B, n_muscles=n_muscles, period=period,
         tau_fb=config.tau_fb, tau_trans=config.tau_trans,
         u_ff=spec.u_ff, kp=spec.kp, kd=spec.kd, L0=L0, v_max=plant.vmax_mps,
     )
     ctrl.reset(s.mt_length)
-    q0 = s.q.copy()
-    n_ticks = ticks(config.duration, config.control_period)
-    period = config.control_period
     j_stab = np.zeros(B)
-    act_sum = np.zeros((B, n_muscles)) if config.activation_window else None
-    n_window = 0
+    act_sum = np.zeros((B, n_muscles))
+    n_window = np.zeros(B, dtype=np.int64)
     rec: dict[str, list] | None = {k: [] for k in ("t",) + TRAJECTORY_FIELDS} if config.record_every else None
 
     def record(sens: Sensing) -> None:
@@ -207,44 +284,23 @@ def run_episodes(
     for k in range(n_ticks):
         u = ctrl.step(s.mt_length, s.mt_velocity)
         running_before = ~s.failed
+        active = ~plant.frozen
         s_next = plant.step(u)
         if on_tick is not None:
             on_tick(k, s, u)
         # Eq 18 over the tick that just ended, for simulations that were standing during it
-        j_stab += np.where(running_before, np.abs(s_next.q - q0).sum(axis=1) * period, 0.0)
+        episode_kernel.stability_increments(s_next.q, q0, period, running_before, j_stab)
         s = s_next
-        if act_sum is not None:
-            t1, t2 = config.activation_window
-            if t1 < s.t[0] <= t2 + 1e-12:
-                act_sum += s.activation
-                n_window += 1
+        if k_window[0] <= k + 1 <= k_window[1]:
+            act_sum[active] += s.activation[active]
+            n_window += active
         if rec is not None and (k + 1) % config.record_every == 0:
             record(s)
-        if config.stop_on_failure and s.failed.all():
+        if plant.frozen.all():
             break
-    t_fail = np.where(s.failed, s.fail_time, config.duration)
-    j_fail = objective_terms(t_fail, config.duration)
-    mean_act = None
-    if act_sum is not None:
-        mean_act = act_sum / max(n_window, 1)
-        if n_window == 0:
-            mean_act[:] = np.nan
     traj = None
     if rec is not None:
         traj = {"t": np.asarray(rec["t"])}
         for name in TRAJECTORY_FIELDS:
             traj[name] = np.stack(rec[name])
-    return EpisodeResult(
-        t_fail=t_fail,
-        fail_reason=list(s.fail_reason),
-        j_fail=j_fail,
-        j_stability=j_stab,
-        mean_activation=mean_act,
-        final_posture=s.q.copy(),
-        trajectory=traj,
-        extra={"L0": L0, "q0": q0},
-        j=episode_cost(j_fail, j_stab),
-        uff_norm=uff_norm(spec.u_ff),
-        u_ff_eq15=None if mean_act is None else mean_act.copy(),
-        seed=None if config.seed is None else int(config.seed),
-    )
+    return j_stab, act_sum, n_window, s, traj

@@ -10,7 +10,8 @@ before t = 0 taken as (L_initial, L̇ = 0). The sensed signals pass through a τ
 computed excitation through a τ_trans line (so a gain change acts on sensing already in flight).
 L, L0 in m; L̇, L̇0, V_max in m/s (V_max = vmax·l_o, vmax = 10 l_o/s; lengthening positive).
 The excitation is clipped to the activation bounds [0.01, 1] (U_MIN, U_MAX; the activation model
-clips the same way, OpenSim 3.3), so what the controller publishes is what acts.
+clips the same way, OpenSim 3.3), so what the controller publishes is what acts. The law itself
+is :func:`stance_controller.feedback.feedback_row`, shared with direct-mode episodes and the node.
 """
 from __future__ import annotations
 
@@ -20,10 +21,10 @@ import numpy as np
 
 from stance_sim.timing import ticks
 
-#: Activation bounds (OpenSim's minimum activation and 1): excitations are clipped to them.
-U_MIN, U_MAX = 0.01, 1.0
-
 from .delay import DelayLine
+from .feedback import U_MAX, U_MIN, feedback_excitation
+
+__all__ = ["NeuralController", "expand_pairs", "U_MIN", "U_MAX"]
 
 
 def expand_pairs(values: np.ndarray, pair_index: Sequence[int] | np.ndarray) -> np.ndarray:
@@ -109,8 +110,7 @@ class NeuralController:
         k + n_fb + n_trans (the live node stamps it with that time). Stateless."""
         L = self._check(L, "L")
         Ldot = self._check(Ldot, "Ldot")
-        e = self.u_ff + self.kp * ((L - self.L0) / self.L0) + self.kd * ((Ldot - self.Ldot0) / self.v_max)
-        return np.clip(e, U_MIN, U_MAX)
+        return feedback_excitation(L, Ldot, self.u_ff, self.kp, self.kd, self.L0, self.Ldot0, self.v_max)
 
     def initial_excitation(self, L_initial: np.ndarray) -> np.ndarray:
         """Excitation acting at the ticks 0 … n_fb + n_trans − 1 (sensing (L_initial, 0) before t = 0)."""

@@ -7,22 +7,21 @@ clipped too, so the state never winds up below a_min). Times in seconds, a and u
 All functions are elementwise over arrays of any shape (typically (B, 70)); u is the excitation
 acting at this instant (the transmission delay is applied upstream).
 
-``activation_step`` runs a compiled kernel (:mod:`stance_sim.kernels`) for same-shape float
-arrays when the backend is 'numba' (default when numba imports; ``STANCE_BACKEND`` overrides);
-'numpy' is the reference.
+This module is the readable reference; the plant's compiled tick runs the same update per
+simulation (:func:`stance_sim.kernels.activation_row`).
 """
 from __future__ import annotations
 
 import numpy as np
 
-from . import kernels
+from .constants import ACTIVATION_MIN
 
 __all__ = ["T_ACT", "T_DACT", "A_MIN", "activation_time_constant", "activation_derivative",
-           "activation_step", "activation_step_rows"]
+           "activation_step"]
 
 T_ACT = 0.020   #: activation time constant [s] (paper Eq 4)
 T_DACT = 0.040  #: deactivation time constant [s]
-A_MIN = 0.01    #: minimum activation (OpenSim Millard default)
+A_MIN = ACTIVATION_MIN  #: minimum activation (OpenSim Millard default)
 
 
 def _check(t_act: float, t_dact: float, a_min: float) -> None:
@@ -51,7 +50,7 @@ def activation_derivative(a, u, t_act: float = T_ACT, t_dact: float = T_DACT,
 
 
 def activation_step(a, u, dt: float, t_act: float = T_ACT, t_dact: float = T_DACT,
-                    a_min: float = A_MIN, backend: str | None = None) -> np.ndarray:
+                    a_min: float = A_MIN) -> np.ndarray:
     """Advance activation over dt [s] with u held (exponential-midpoint update).
 
     τ1 = δ(a_n, ũ); a_½ = ũ + (a_n − ũ)·e^(−dt/2τ1); τ2 = δ(a_½, ũ); a_n+1 = ũ + (a_n − ũ)·e^(−dt/τ2).
@@ -60,13 +59,6 @@ def activation_step(a, u, dt: float, t_act: float = T_ACT, t_dact: float = T_DAC
     _check(t_act, t_dact, a_min)
     if not dt > 0.0:
         raise ValueError(f"dt must be > 0 s, got {dt}")
-    if (isinstance(a, np.ndarray) and isinstance(u, np.ndarray) and a.ndim >= 1
-            and a.shape == u.shape and a.dtype == np.float64 and u.dtype == np.float64
-            and kernels.select_backend(backend) == "numba"):
-        out = np.empty(a.shape)
-        kernels.activation_step_flat(np.ascontiguousarray(a).reshape(-1), np.ascontiguousarray(u).reshape(-1),
-                                     float(dt), float(t_act), float(t_dact), float(a_min), out.reshape(-1))
-        return out
     a = np.clip(np.asarray(a, dtype=float), a_min, 1.0)
     u = np.clip(np.asarray(u, dtype=float), a_min, 1.0)
     # the branch is fixed over the step: the update cannot cross u
@@ -76,23 +68,3 @@ def activation_step(a, u, dt: float, t_act: float = T_ACT, t_dact: float = T_DAC
     a_half = u + diff * np.exp(-0.5 * dt / tau1)
     tau2 = np.where(act, t_act * (0.5 + 1.5 * a_half), t_dact / (0.5 + 1.5 * a_half))
     return u + diff * np.exp(-dt / tau2)
-
-
-def activation_step_rows(a: np.ndarray, u: np.ndarray, dt: float, running: np.ndarray,
-                         backend: str | None = None, t_act: float = T_ACT, t_dact: float = T_DACT,
-                         a_min: float = A_MIN) -> np.ndarray:
-    """:func:`activation_step` on the rows of a, u (B,M) where ``running`` (B,) bool is True.
-
-    Other rows keep ``a`` unchanged. Returns a new (B,M) array (dimensionless; dt in s).
-    """
-    if kernels.select_backend(backend) == "numba":
-        _check(t_act, t_dact, a_min)
-        if not dt > 0.0:
-            raise ValueError(f"dt must be > 0 s, got {dt}")
-        out = np.empty(a.shape)
-        kernels.activation_step_rows(np.ascontiguousarray(a, dtype=float), np.ascontiguousarray(u, dtype=float),
-                                     float(dt), float(t_act), float(t_dact), float(a_min),
-                                     np.ascontiguousarray(running, dtype=np.bool_), out)
-        return out
-    new = activation_step(a, u, dt, t_act, t_dact, a_min, backend="numpy")
-    return np.where(np.asarray(running)[:, None], new, a)

@@ -28,9 +28,9 @@ Friction (Sherman et al. 2011, Simbody), no stiction:
 Geometry: h = R − c_z, contact point p = c − (R − h/2)·n (midway through the overlap), the slip
 velocity is the tangential part of the sphere body's velocity at p (ground at rest).
 
-Backends: :func:`sphere_forces`, :func:`foot_wrenches` and :class:`PlantContact` run compiled
-kernels (:mod:`stance_sim.kernels`) when the backend is 'numba' (default when numba imports;
-``STANCE_BACKEND`` overrides); 'numpy' is the reference.
+This module is the readable reference; the plant's compiled tick runs the same arithmetic per
+simulation (:func:`stance_sim.kernels.contact_row`). A moving support surface (ground position
+and velocity) shifts the penetration and makes the slip the velocity relative to the ground.
 """
 from __future__ import annotations
 
@@ -39,11 +39,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import kernels
 from .errors import ModelError
+from .vec import cross
 
 LAWS = ("opensim", "literal")
-NORMAL = np.array([0.0, 0.0, 1.0])  # ground outward normal, world frame
 
 
 @dataclass(frozen=True)
@@ -154,7 +153,7 @@ def contact_geometry(centers: np.ndarray, radii: np.ndarray) -> tuple[np.ndarray
 
 
 def sphere_forces(centers: np.ndarray, point_velocity: np.ndarray, radii: np.ndarray,
-                  params: ContactParams, backend: str | None = None) -> tuple[np.ndarray, np.ndarray]:
+                  params: ContactParams) -> tuple[np.ndarray, np.ndarray]:
     """Ground reaction on each sphere: force (B,S,3) N and its application point (B,S,3) m.
 
     centers: sphere centres (B,S,3), world frame. point_velocity: velocity (B,S,3) m/s of the
@@ -162,22 +161,6 @@ def sphere_forces(centers: np.ndarray, point_velocity: np.ndarray, radii: np.nda
     close approximation when the body rotates slowly). radii: (S,) m. Spheres out of contact get a
     zero force; their point is still p = c − (R − h/2)·n.
     """
-    if kernels.select_backend(backend) == "numba":
-        c = np.ascontiguousarray(centers, dtype=float)
-        r = np.ascontiguousarray(radii, dtype=float)
-        if c.ndim != 3 or c.shape[-1] != 3:
-            raise ModelError(f"centers must have shape (B,S,3), got {c.shape}")
-        if r.shape != (c.shape[1],):
-            raise ModelError(f"radii must have shape (S,) = ({c.shape[1]},), got {r.shape}")
-        v = np.ascontiguousarray(point_velocity, dtype=float)
-        if v.shape != c.shape:
-            raise ModelError(f"point_velocity must have shape {c.shape}, got {v.shape}")
-        force = np.empty(c.shape)
-        point = np.empty(c.shape)
-        kernels.sphere_forces_kernel(c, v, r, np.ascontiguousarray(stiffness(r, params)),
-                                     1.5 * params.dissipation, float(params.mu_d), float(params.mu_s),
-                                     float(params.mu_v), float(params.v_t), force, point)
-        return force, point
     h, point = contact_geometry(centers, radii)
     v = np.asarray(point_velocity, dtype=float)
     if v.shape != point.shape:
@@ -192,7 +175,7 @@ def sphere_forces(centers: np.ndarray, point_velocity: np.ndarray, radii: np.nda
 
 
 def foot_wrenches(force: np.ndarray, point: np.ndarray, body_com: np.ndarray,
-                  sphere_foot_index: np.ndarray, backend: str | None = None) -> np.ndarray:
+                  sphere_foot_index: np.ndarray) -> np.ndarray:
     """Per-foot wrench (B,F,6) = [force (3) N, torque (3) N·m about the foot body's CoM], world frame.
 
     force, point: (B,S,3) from :func:`sphere_forces`; body_com: (B,F,3) world CoM of each foot body
@@ -213,21 +196,16 @@ def foot_wrenches(force: np.ndarray, point: np.ndarray, body_com: np.ndarray,
     n_feet = com.shape[1]
     if idx.size and (idx.min() < 0 or idx.max() >= n_feet):
         raise ModelError(f"sphere_foot_index values must lie in [0, {n_feet}), got {idx.tolist()}")
-    if kernels.select_backend(backend) == "numba":
-        out = np.empty((f.shape[0], n_feet, 6))
-        kernels.foot_wrenches_kernel(np.ascontiguousarray(f), np.ascontiguousarray(p),
-                                     np.ascontiguousarray(com), np.ascontiguousarray(idx, dtype=np.int64), out)
-        return out
     r = p - com[:, idx, :]
     fw = np.empty(f.shape[:2] + (6,))
     fw[..., :3] = f
-    fw[..., 3:] = _cross(r, f)
+    fw[..., 3:] = cross(r, f)
     onehot = (idx[:, None] == np.arange(n_feet)[None, :]).astype(float)  # (S,F)
     return np.matmul(fw.transpose(0, 2, 1), onehot).transpose(0, 2, 1)  # (B,F,6)
 
 
 class PlantContact:
-    """Contact of the plant's spheres from MuJoCo's batched fields, in one call per physics step.
+    """Contact of the plant's spheres from MuJoCo's fields (numpy reference of kernels.contact_row).
 
     sites, bodies, roots: (S,) MuJoCo site id of each sphere centre, body id of its body and that
     body's root body (whose subtree CoM is cvel's reference point); radii (S,) m; foot_index (S,)
@@ -237,8 +215,7 @@ class PlantContact:
     velocity v + ω × (p − c_root) followed by :func:`foot_wrenches`.
     """
 
-    def __init__(self, sites, bodies, roots, radii, foot_index, foot_bodies, params: ContactParams,
-                 backend: str | None = None):
+    def __init__(self, sites, bodies, roots, radii, foot_index, foot_bodies, params: ContactParams):
         self.sites = np.ascontiguousarray(sites, dtype=np.int64)
         self.bodies = np.ascontiguousarray(bodies, dtype=np.int64)
         self.roots = np.ascontiguousarray(roots, dtype=np.int64)
@@ -252,41 +229,22 @@ class PlantContact:
         if S and (self.foot_index.min() < 0 or self.foot_index.max() >= self.foot_bodies.size):
             raise ModelError(f"PlantContact.foot_index values must lie in [0, {self.foot_bodies.size})")
         self.params = params
-        self.backend = kernels.select_backend(backend)
-        self._k = np.ascontiguousarray(stiffness(self.radii, params))
 
-    def __call__(self, site_xpos, cvel, subtree_com, xipos):
-        """Forces (B,S,3) N, points (B,S,3) m, foot wrenches (B,F,6) from MuJoCo's (B,·,·) fields."""
-        B, S, F = site_xpos.shape[0], self.sites.size, self.foot_bodies.size
-        if self.backend == "numba":
-            force = np.empty((B, S, 3))
-            point = np.empty((B, S, 3))
-            wrench = np.empty((B, F, 6))
-            p = self.params
-            ro = kernels.readonly
-            kernels.contact_fused(ro(site_xpos), ro(cvel), ro(subtree_com), ro(xipos), self.sites, self.bodies,
-                                  self.roots, self.radii, self._k, 1.5 * p.dissipation, float(p.mu_d),
-                                  float(p.mu_s), float(p.mu_v), float(p.v_t), self.foot_index,
-                                  self.foot_bodies, force, point, wrench)
-            return force, point, wrench
-        centers = site_xpos[:, self.sites, :]
+    def __call__(self, site_xpos, cvel, subtree_com, xipos, ground=None):
+        """Forces (B,S,3) N, points (B,S,3) m, foot wrenches (B,F,6) from MuJoCo's (B,·,·) fields.
+
+        ``ground`` (6,): support surface position (x, y, z) m and velocity m/s (None: still floor)."""
+        g = np.zeros(6) if ground is None else np.asarray(ground, dtype=float)
+        centers = site_xpos[:, self.sites, :].copy()
+        centers[..., 2] -= g[2]
         _, pt = contact_geometry(centers, self.radii)
+        pt[..., 2] += g[2]
         cv = cvel[:, self.bodies, :]
-        vel = cv[..., 3:] + np.cross(cv[..., :3], pt - subtree_com[:, self.roots, :])
-        force, point = sphere_forces(centers, vel, self.radii, self.params, backend="numpy")
-        wrench = foot_wrenches(force, point, xipos[:, self.foot_bodies, :], self.foot_index, backend="numpy")
+        vel = cv[..., 3:] + cross(cv[..., :3], pt - subtree_com[:, self.roots, :]) - g[3:]
+        force, point = sphere_forces(centers, vel, self.radii, self.params)
+        point[..., 2] += g[2]
+        wrench = foot_wrenches(force, point, xipos[:, self.foot_bodies, :], self.foot_index)
         return force, point, wrench
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a × b over the last axis (3); cheaper than np.cross for small arrays."""
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    ax, ay, az = a[..., 0], a[..., 1], a[..., 2]
-    bx, by, bz = b[..., 0], b[..., 1], b[..., 2]
-    out[..., 0] = ay * bz - az * by
-    out[..., 1] = az * bx - ax * bz
-    out[..., 2] = ax * by - ay * bx
-    return out
 
 
 def penetration_for_load(load: np.ndarray | float, radii: np.ndarray | float,

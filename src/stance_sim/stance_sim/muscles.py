@@ -10,15 +10,15 @@ Lengths are along the musculotendon path; velocities are lengthening-positive [m
 
 Compliant tendon: the fibre length is advanced by backward Euler, v̂ = (l_M,n − l_M,n−1)/(dt·l_o·v_max),
 with the equilibrium solved for l_M,n by vectorised Newton (warm start from the previous velocity,
-3 iterations for every entry, then safeguarded Newton/bisection only where the residual is still
+``newton_iters`` iterations for every entry — 2 by default, which converge every entry of a
+stance from the warm start — then safeguarded Newton/bisection only where the residual is still
 above tolerance). The fibre is clamped at l_Mmin = max(0.4441·l_o, h / sin φ_max). The update is
 unconditionally stable (no step limit from the stiff tendon–fibre mode).
 Rigid tendon: l_T ≡ l_s, l_M = sqrt(h² + (L − l_s)²), v_M = L̇·cos φ (closed form, no state).
 
-Backends: the compliant :meth:`MillardMuscles.step` runs a compiled kernel
-(:func:`stance_sim.kernels.muscle_step_compliant`, same arithmetic and iteration policy) when
-``backend='numba'`` (default when numba imports; ``STANCE_BACKEND`` overrides); ``'numpy'`` is the
-reference implementation below. Equilibration and the rigid tendon always use numpy.
+This module is the readable reference. The plant's compiled tick runs the same solve per
+simulation (:func:`stance_sim.kernels.muscle_row_compliant`, same arithmetic and iteration
+policy); tests compare the two.
 """
 from __future__ import annotations
 
@@ -28,13 +28,19 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import curves, kernels
+from .constants import ACTIVATION_MIN
 from .errors import ModelError
 
 __all__ = ["MuscleParams", "MillardMuscles", "PHI_MAX", "A_FORCE_MIN"]
 
 PHI_MAX = math.acos(0.1)   #: maximum pennation angle [rad] (84.26°)
-A_FORCE_MIN = 0.01         #: activation floor used by the force model
+A_FORCE_MIN = ACTIVATION_MIN  #: activation floor used by the force model
 _MIN_ACTIVE = 0.4441       #: f_L minimum active normalised length (fibre floor)
+#: Newton steps of the compliant fibre solve before the convergence check. Measured on the
+#: shipped preset standing 150 s (bench/RESULTS.md): from the extrapolated warm start two steps
+#: leave no entry for the safeguarded phase and J_stability within 1e-12 of three steps; one
+#: step leaves 0.035 entries per physics step above tolerance and moves J by 1e-8.
+NEWTON_ITERS = 2
 
 
 def _as_param(name: str, value, n: int | None) -> np.ndarray:
@@ -124,8 +130,8 @@ class MillardMuscles:
     """
 
     def __init__(self, params: MuscleParams, n_sims: int = 1, dt: float = 0.0005,
-                 tendon: str = "compliant", tol: float = 1e-8, newton_iters: int = 3,
-                 max_extra_iters: int = 60, backend: str | None = None):
+                 tendon: str = "compliant", tol: float = 1e-8, newton_iters: int = NEWTON_ITERS,
+                 max_extra_iters: int = 60):
         if not isinstance(params, MuscleParams):
             raise ModelError(f"params must be a MuscleParams, got {type(params).__name__}")
         if tendon not in ("compliant", "rigid"):
@@ -167,11 +173,11 @@ class MillardMuscles:
         self.tendon_force = np.zeros(shape)
         self.pennation = np.broadcast_to(p.alpha_o, shape).copy()
         self.n_extra_last = 0   #: entries that needed iterations beyond the fixed ones (last step)
-        self.backend = kernels.select_backend(backend)   #: 'numba' (compiled step) or 'numpy'
-        # kernel inputs: stacked curve tables and per-muscle constants (kernels.MUSCLE_CONST_ROWS)
+        # compiled-kernel inputs: stacked curve tables and per-muscle constants (kernels.MUSCLE_CONST_ROWS)
         self._tab, self._tab_par = kernels.muscle_tables(self._fT, self._fPE, self._fL, self._fV)
         self._const = np.ascontiguousarray(np.stack(
-            [self._F0, self._inv_lo, self._inv_ls, self._h2, self._h, self._lmin, self._kv]))
+            [self._F0, self._inv_lo, self._inv_ls, self._h2, self._h, self._lmin, self._kv, self._ls,
+             self._inv_vlo]))
 
     # ----------------------------------------------------------------------------------------
     def _check(self, name: str, arr) -> np.ndarray:
@@ -242,10 +248,11 @@ class MillardMuscles:
         dgs = dg.ravel()[bad_idx]
         floor = a_lo.copy()
         step_old = a_hi - a_lo
+        active = np.ones(bad_idx.size, dtype=bool)   # each entry stops at its own convergence
         for _ in range(self.max_extra_iters):
             pos = gs > 0.0
-            a_hi = np.where(pos, xs, a_hi)
-            a_lo = np.where(pos, a_lo, xs)
+            a_hi = np.where(active & pos, xs, a_hi)
+            a_lo = np.where(active & ~pos, xs, a_lo)
             dx = gs / dgs
             xn = xs - dx
             # Newton only when it stays inside the bracket and at least halves the step size
@@ -253,12 +260,15 @@ class MillardMuscles:
             ok = (xn > a_lo) & (xn < a_hi) & (np.abs(dx) < 0.5 * np.abs(step_old)) & np.isfinite(xn)
             mid = 0.5 * (a_lo + a_hi)
             xn = np.where(ok, xn, mid)
-            step_old = np.where(ok, dx, a_hi - a_lo)
-            xs = xn
-            gs, dgs = self._residual(xs, Ls, acs, xps, kvs, cs)
+            step_old = np.where(active, np.where(ok, dx, a_hi - a_lo), step_old)
+            xs = np.where(active, xn, xs)
+            g_new, dg_new = self._residual(xs, Ls, acs, xps, kvs, cs)
+            gs = np.where(active, g_new, gs)
+            dgs = np.where(active, dg_new, dgs)
             done = (np.abs(gs) <= self.tol) | ((a_hi - a_lo) <= 1e-15 * a_hi)
             done |= (xs <= floor * (1.0 + 1e-14)) & (gs > 0.0)
-            if np.all(done):
+            active &= ~done
+            if not active.any():
                 break
         # clamped entries: exactly at the floor
         xs = np.where((gs > 0.0) & (xs <= floor * (1.0 + 1e-12)), floor, xs)
@@ -306,8 +316,6 @@ class MillardMuscles:
         shape). Rigid: closed form using L and L̇. Updates the state arrays in place.
         """
         L = self._check("L", L)
-        if self.tendon == "compliant" and self.backend == "numba":
-            return self._step_kernel(L, a)
         ac = self._activation(a)
         if self.tendon == "rigid":
             self._rigid(L, self._check("Ldot", Ldot), ac)
@@ -321,21 +329,6 @@ class MillardMuscles:
         self.fiber_length = x
         np.multiply(x - xp, 1.0 / self.dt, out=self.fiber_velocity)
         self._finish(x, L)
-        return self.tendon_force
-
-    def _step_kernel(self, L, a) -> np.ndarray:
-        """Compliant step through the compiled kernel (same state updates as the numpy path)."""
-        ro = kernels.readonly
-        xp = np.ascontiguousarray(self.fiber_length)
-        x = np.empty(L.shape)
-        self.n_extra_last = int(kernels.muscle_step_compliant(
-            ro(L), ro(self._check("a", a)), ro(xp), ro(self.fiber_length_prev), self._const,
-            self._tab, self._tab_par, self._beta, 1.0 / self.dt, A_FORCE_MIN, self.tol,
-            self.newton_iters, self.max_extra_iters,
-            x, self.tendon_force, self.fiber_velocity, self.pennation))
-        np.arctan2(self._h, self.pennation, out=self.pennation)   # the kernel left s = l_M·cos φ
-        self.fiber_length_prev = xp
-        self.fiber_length = x
         return self.tendon_force
 
     # ----------------------------------------------------------------------------------------

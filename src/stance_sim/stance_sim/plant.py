@@ -1,67 +1,75 @@
-"""The plant: N simulations of the stance model stepped together.
+"""The plant: B simulations of the stance model, advanced one control tick at a time.
 
-MuJoCo integrates the skeleton (``mujoco.batch.Batch``, persistent, stepped to the velocity stage
-so that every bound field describes the current state); numpy computes the muscle forces (Millard
-2012, one spatial tendon per muscle, applied as ``ctrl = -F_T`` on a motor actuator) and the foot
-contact forces (Hunt–Crossley spheres, applied as a wrench at each foot body's centre of mass
-through ``xfrc_applied``).
+MuJoCo integrates the skeleton (one ``MjData`` per simulation); the muscles (Millard 2012, one
+spatial tendon per muscle, applied as ``ctrl = −F_T`` on a motor actuator), the foot contact
+(Hunt–Crossley spheres, a wrench at each foot body's CoM through ``xfrc_applied``) and the
+coordinate limit forces (``qfrc_applied``) are computed between MuJoCo's ``mj_step2`` and
+``mj_step1`` of every physics step, in the order that :mod:`stance_sim.tick` documents.
 
-Order of operations inside one physics step of ``dt`` (the design note's §2.8 order):
-  1. read L^MT and dL^MT/dt of the 70 tendons and the sphere states at t_n;
-  2. fibre update over [t_{n-1}, t_n] (backward Euler) → tendon force F_T,n;
-  3. contact forces from the same state;
-  4. write ctrl and xfrc_applied, MuJoCo advances t_n → t_{n+1};
-  5. activation a_n → a_{n+1} with the excitation held over the control tick.
+  plant = Plant(load_model(), n_sims=20)
+  s = plant.reset(model.posture_vector(), activation=0.05)   # feet flat, at rest, muscles settled
+  for _ in range(1000):
+      s = plant.step(np.full((20, 70), 0.05))                  # 1 ms of every simulation
+  s.com, s.cop, s.failed, s.fail_reason
 
-Backends: ``backend='numba'`` (default when numba imports; ``STANCE_BACKEND`` overrides) runs
-steps 2, 3 and 5 as compiled kernels (:mod:`stance_sim.kernels`), with the foot wrenches computed
-together with the sphere forces from the same state (the state does not change before step 4);
-``'numpy'`` is the reference. Same physics, same order; the two agree to round-off.
+One physics path, two implementations (``backend``): ``'numba'`` runs whole ticks as compiled
+code (:mod:`stance_sim.tick`) on ``nthread`` threads, with the GIL released; ``'numpy'``
+(:mod:`stance_sim.reference`) is the readable definition, same order and arithmetic, that the
+tests compare with. Rows are independent: batched runs equal single runs bit for bit, at any
+thread count. Direct-mode episodes run whole episodes through the same compiled tick
+(:func:`stance_sim.tick.plant_tick`) without returning to Python between ticks.
 
 World frame: x anterior, y left, z up; ground plane z = 0. SI units.
 """
 from __future__ import annotations
 
+import concurrent.futures
+import os
 from dataclasses import dataclass, field
 
 import mujoco
-import mujoco.batch
 import numpy as np
 
-from . import kernels
-from .activation import activation_step, activation_step_rows
-from .contact import ContactParams, PlantContact, normal_force, contact_geometry, foot_wrenches, sphere_forces
+from . import kernels, mjc, tick
+from .activation import T_ACT, T_DACT
+from .constants import ACTIVATION_MIN
+from .contact import ContactParams, normal_force, stiffness
 from .errors import ModelError
 from .limits import LimitForces
-from .model import JOINT_NAMES, StanceModel
+from .model import JOINT_NAMES, PELVIS_NAMES, StanceModel
 from .muscles import MillardMuscles, MuscleParams
 from .timing import ticks
 
-#: CoM height below which the model has collapsed (paper, "Variable design").
-COM_FAIL_HEIGHT = 0.4
-#: Joint speeds above this (rad/s) or non-finite states end an episode as 'diverged'.
-DIVERGED_SPEED = 200.0
-#: MillardMuscles state arrays (B, 70) that a failed (frozen) simulation keeps.
-_MUSCLE_STATE = ("fiber_length", "fiber_length_prev", "fiber_velocity", "tendon_force", "pennation")
+COM_FAIL_HEIGHT = tick.COM_FAIL_HEIGHT
+DIVERGED_SPEED = tick.DIVERGED_SPEED
+BACKENDS = ("numba", "numpy")
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a × b over the last axis (3): np.cross's arithmetic without its axis handling overhead."""
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    ax, ay, az = a[..., 0], a[..., 1], a[..., 2]
-    bx, by, bz = b[..., 0], b[..., 1], b[..., 2]
-    np.subtract(ay * bz, az * by, out=out[..., 0])
-    np.subtract(az * bx, ax * bz, out=out[..., 1])
-    np.subtract(ax * by, ay * bx, out=out[..., 2])
-    return out
+def select_backend(backend: str | None = None) -> str:
+    """Resolve a backend name: explicit argument, else ``$STANCE_BACKEND``, else numba if importable.
 
+    Raises ModelError for an unknown name or an explicit ``'numba'`` when numba cannot be imported;
+    ``STANCE_BACKEND=numba`` without numba falls back to ``'numpy'`` with a RuntimeWarning.
+    """
+    import warnings
 
-def _as_index(ids: np.ndarray) -> slice | np.ndarray:
-    """A contiguous ascending id range as a slice (views instead of fancy-index copies), else ids."""
-    ids = np.asarray(ids)
-    if ids.size and np.array_equal(ids, np.arange(ids[0], ids[0] + ids.size)):
-        return slice(int(ids[0]), int(ids[0]) + ids.size)
-    return ids
+    if backend is None:
+        env = os.environ.get("STANCE_BACKEND", "").strip().lower()
+        if env:
+            if env not in BACKENDS:
+                raise ModelError(f"STANCE_BACKEND must be one of {BACKENDS}, got {env!r}")
+            if env == "numba" and not kernels.NUMBA_AVAILABLE:
+                warnings.warn("STANCE_BACKEND=numba but numba cannot be imported; using numpy",
+                              RuntimeWarning, stacklevel=2)
+                return "numpy"
+            return env
+        return "numba" if kernels.NUMBA_AVAILABLE else "numpy"
+    if backend not in BACKENDS:
+        raise ModelError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    if backend == "numba" and not kernels.NUMBA_AVAILABLE:
+        raise ModelError("backend 'numba' requested but numba cannot be imported "
+                         "(pip install numba, or use backend='numpy')")
+    return backend
 
 
 @dataclass
@@ -89,19 +97,14 @@ class Sensing:
     fail_time: np.ndarray         # (B,) s, nan while standing
     fail_reason: list = field(default_factory=list)  # (B,) str, '' while standing
 
-    def row(self, i: int) -> "Sensing":
-        """The sensing of simulation i as a batch of one (copies)."""
-        kw = {}
-        for name, value in self.__dict__.items():
-            if name == "fail_reason":
-                kw[name] = [value[i]]
-            else:
-                kw[name] = np.array(value[i : i + 1], copy=True)
-        return Sensing(**kw)
+
+def tick_time(k: int, period: float) -> float:
+    """Sim time (s) of control tick k: k·period rounded to 1e-12 s (what ``Plant.time`` holds)."""
+    return round(k * period, 12)
 
 
 class Plant:
-    """N simulations of the stance model, advanced one control tick at a time.
+    """B simulations of the stance model, advanced one control tick at a time.
 
     Args:
         model: the loaded stance model.
@@ -110,17 +113,19 @@ class Plant:
         control_period: s between control ticks; a multiple of dt.
         tendon: 'compliant' (Millard damped equilibrium) or 'rigid'.
         contact: Hunt–Crossley and friction parameters (OpenSim form by default).
-        nthread: MuJoCo batch threads (None → min(n_sims, 2); 0 → all CPUs).
+        nthread: threads stepping the simulations (None → min(n_sims, 2); 0 → all CPUs).
         failure_spheres: names of the contact spheres whose zero normal force is a failure event
             (paper: heel or toe); None → every sphere whose name contains 'heel' or 'toe'.
         muscle_params: muscle parameters (None → the model card's).
-        backend: 'numba' (compiled kernels) or 'numpy' (reference); None → ``STANCE_BACKEND`` or
+        backend: 'numba' (compiled ticks) or 'numpy' (reference); None → ``STANCE_BACKEND`` or
             numba when importable.
         limit_forces: apply the model card's coordinate limit forces (knees, lumbar; OpenSim
             CoordinateLimitForce). None → those the card enables; False → none; True → all.
-        freeze_failed: a simulation stops stepping at its first failure event (True; the batch
-            then spends nothing on it) or keeps simulating with the event recorded (False). A
-            diverged simulation always stops.
+        freeze_failed: a simulation stops stepping at its first failure event (True; it then
+            costs nothing) or keeps simulating with the event recorded (False). A diverged
+            simulation always stops.
+        newton_iters: Newton steps of the fibre solve before its convergence check (see
+            :class:`stance_sim.muscles.MillardMuscles`).
     """
 
     def __init__(
@@ -137,6 +142,7 @@ class Plant:
         backend: str | None = None,
         limit_forces: bool | None = None,
         freeze_failed: bool = True,
+        newton_iters: int | None = None,
     ) -> None:
         if n_sims < 1:
             raise ValueError(f"n_sims must be >= 1, got {n_sims}")
@@ -150,52 +156,60 @@ class Plant:
         if self.substeps < 1:
             raise ValueError("control_period must be at least one physics step")
         self.contact = contact or ContactParams()
-        self.backend = kernels.select_backend(backend)
+        self.backend = select_backend(backend)
         mjm = mujoco.MjModel.from_xml_path(str(model.xml_path))
         mjm.opt.timestep = self.dt
+        # a non-finite state must stay visible (→ 'diverged'), not be silently reset to qpos0
+        mjm.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
+        if mjm.opt.integrator not in (int(mujoco.mjtIntegrator.mjINT_EULER),
+                                      int(mujoco.mjtIntegrator.mjINT_IMPLICITFAST),
+                                      int(mujoco.mjtIntegrator.mjINT_IMPLICIT)):
+            raise ModelError(f"{model.xml_path}: the plant splits mj_step into mj_step1/mj_step2, which "
+                             "needs the Euler or an implicit integrator (not RK4)")
         self.mj_model = mjm
         self._scratch = mujoco.MjData(mjm)
-        nthread = min(self.n_sims, 2) if nthread is None else nthread
-        self.batch = mujoco.batch.Batch(mjm, self.n_sims, nthread, persistent=True)
+        self.data = [mujoco.MjData(mjm) for _ in range(self.n_sims)]
+        self.nthread = min(self.n_sims, 2) if nthread is None else (os.cpu_count() or 1) if nthread == 0 \
+            else int(nthread)
+        if self.nthread < 1:
+            raise ValueError(f"nthread must be >= 0, got {nthread}")
 
         self.n_muscles = len(model.muscle_names)
         self._tendon_ids = np.array(
-            [mujoco.mj_name2id(mjm, mujoco.mjtObj.mjOBJ_TENDON, n) for n in model.muscle_names]
-        )
+            [mujoco.mj_name2id(mjm, mujoco.mjtObj.mjOBJ_TENDON, n) for n in model.muscle_names])
         self._actuator_ids = np.array(
-            [mujoco.mj_name2id(mjm, mujoco.mjtObj.mjOBJ_ACTUATOR, n) for n in model.muscle_names]
-        )
+            [mujoco.mj_name2id(mjm, mujoco.mjtObj.mjOBJ_ACTUATOR, n) for n in model.muscle_names])
         if (self._tendon_ids < 0).any() or (self._actuator_ids < 0).any():
             missing = [n for n, t, a in zip(model.muscle_names, self._tendon_ids, self._actuator_ids) if t < 0 or a < 0]
             raise ModelError(f"model {model.xml_path} lacks tendon/actuator for muscles {missing[:5]}")
-        params = muscle_params if muscle_params is not None else MuscleParams.from_arrays(
+        self.muscle_params = muscle_params if muscle_params is not None else MuscleParams.from_arrays(
             **model.params, names=model.muscle_names)
-        self.muscles = MillardMuscles(params, self.n_sims, self.dt, tendon=tendon, backend=self.backend)
-        self._tendon_cols = _as_index(self._tendon_ids)      # slice when the ids are 0..69
-        self._actuator_cols = _as_index(self._actuator_ids)
-        self.vmax_mps = np.asarray(params.vmax) * np.asarray(params.l_o)
+        if tendon not in ("compliant", "rigid"):
+            raise ModelError(f"tendon must be 'compliant' or 'rigid', got {tendon!r}")
+        self.tendon = tendon
+        # the reference muscle model: its constants and tables are the compiled kernel's inputs
+        self.muscles = MillardMuscles(self.muscle_params, 1, self.dt, tendon=tendon,
+                                      **({} if newton_iters is None else {"newton_iters": newton_iters}))
+        self.vmax_mps = np.asarray(self.muscle_params.vmax) * np.asarray(self.muscle_params.l_o)
 
         sp = model.spheres
-        self._sphere_site_ids = np.asarray(sp.site_ids)
-        self._sphere_body_ids = np.asarray(sp.body_ids)
+        self._sphere_site_ids = np.asarray(sp.site_ids, dtype=np.int64)
+        self._sphere_body_ids = np.asarray(sp.body_ids, dtype=np.int64)
         self._sphere_radius = np.asarray(sp.radius, dtype=float)
-        self._sphere_foot = np.array([0 if b == model.foot_body_ids[0] else 1 for b in sp.body_ids])  # 0 right, 1 left
-        self._foot_spheres = [np.flatnonzero(self._sphere_foot == f) for f in (0, 1)]
+        self._foot_body_ids = np.asarray(model.foot_body_ids, dtype=np.int64)
+        self._sphere_foot = np.array([0 if b == model.foot_body_ids[0] else 1 for b in sp.body_ids], dtype=np.int64)
         self.sphere_names = tuple(sp.names)
-        self._foot_body_ids = np.asarray(model.foot_body_ids)
-        self._root_of_sphere = mjm.body_rootid[self._sphere_body_ids]
+        self._root_of_sphere = np.asarray(mjm.body_rootid[self._sphere_body_ids], dtype=np.int64)
         names = failure_spheres
         if names is None:
             names = tuple(n for n in self.sphere_names if ("heel" in n or "toe" in n) and "small" not in n)
         unknown = set(names) - set(self.sphere_names)
         if unknown:
             raise ValueError(f"failure_spheres {sorted(unknown)} are not contact spheres of the model ({self.sphere_names})")
-        self._fail_sphere_idx = np.array([self.sphere_names.index(n) for n in names], dtype=int)
-        self._fail_labels = [self.sphere_names[k].replace("sphere_", "") + "_off" for k in self._fail_sphere_idx]
-        self._plant_contact = PlantContact(self._sphere_site_ids, self._sphere_body_ids, self._root_of_sphere,
-                                           self._sphere_radius, self._sphere_foot, self._foot_body_ids,
-                                           self.contact, backend=self.backend)
-        self._foot_wrench: np.ndarray | None = None   # (B,2,6), numba backend: from _compute_contact
+        self._fail_sphere_idx = np.array([self.sphere_names.index(n) for n in names], dtype=np.int64)
+        #: failure reasons by code (tick.CODE_*): 'diverged', 'com_low', then '<sphere>_off'
+        self.failure_labels = ("diverged", "com_low") + tuple(
+            self.sphere_names[k].replace("sphere_", "") + "_off" for k in self._fail_sphere_idx)
 
         card_limits = model.card.get("limit_forces", {}) if isinstance(model.card, dict) else {}
         if limit_forces is False:
@@ -204,42 +218,73 @@ class Plant:
         jids = [mujoco.mj_name2id(mjm, mujoco.mjtObj.mjOBJ_JOINT, c) for c in self.limits.coordinates]
         if any(j < 0 for j in jids):
             raise ModelError(f"limit force coordinates {self.limits.coordinates} not all joints of {model.xml_path}")
-        self._limit_q_adr = mjm.jnt_qposadr[jids] if jids else np.zeros(0, int)
-        self._limit_v_adr = mjm.jnt_dofadr[jids] if jids else np.zeros(0, int)
+        self._limit_q_adr = np.asarray(mjm.jnt_qposadr[jids] if jids else np.zeros(0), dtype=np.int64)
+        self._limit_v_adr = np.asarray(mjm.jnt_dofadr[jids] if jids else np.zeros(0), dtype=np.int64)
         self._q_adr = np.asarray(model.joint_qpos_adr)
         self._v_adr = np.asarray(model.joint_dof_adr)
         self._pelvis_q_adr = np.asarray(model.pelvis_qpos_adr)
         self._pelvis_v_adr = np.asarray(model.pelvis_dof_adr)
         self._body_mass = mjm.body_mass.copy()
         self._total_mass = float(self._body_mass.sum())
-        self._body_root = mjm.body_rootid.copy()
+        self._body_root = np.asarray(mjm.body_rootid, dtype=np.int64)
 
-        b = self.batch
-        self._qpos = b.bind("qpos")
-        self._qvel = b.bind("qvel")
-        self._ctrl = b.bind("ctrl")
-        self._xfrc = b.bind("xfrc_applied")
-        self._qfrc = b.bind("qfrc_applied")
-        self._ten_length = b.bind("ten_length")
-        self._ten_velocity = b.bind("ten_velocity")
-        self._site_xpos = b.bind("site_xpos")
-        self._xipos = b.bind("xipos")
-        self._cvel = b.bind("cvel")
-        self._subtree_com = b.bind("subtree_com")
-        self._time = b.bind("time")
-
-        self.time = 0.0
-        self._excitation = np.full((self.n_sims, self.n_muscles), 0.01)
-        self.activation = np.full((self.n_sims, self.n_muscles), 0.01)
+        # ---- per-simulation state (tick.py's arrays)
+        B, M, S = self.n_sims, self.n_muscles, len(self.sphere_names)
+        self.act = np.full((B, M), ACTIVATION_MIN)
+        self.exc = np.full((B, M), ACTIVATION_MIN)
+        self.fib = np.zeros((B, 3, M))
+        self.ft = np.zeros((B, M))
+        self.sph = np.zeros((B, S, 6))
+        self.wr = np.zeros((B, 2, 6))
+        self.status = np.zeros((B, 5), dtype=np.int64)
+        self.steps = np.zeros(B, dtype=np.int64)
+        self._sense_buf = np.zeros((B, tick.sense_width(M)))
+        self._slices = tick.sense_slices(M)
+        self._addrs = np.stack([mjc.field_addresses(d) for d in self.data])
+        self._dptrs = np.array([d._address for d in self.data], dtype=np.int64)
+        self._mptr = int(mjm._address)
         self.freeze_failed = bool(freeze_failed)
-        self.failed = np.zeros(self.n_sims, dtype=bool)
-        self.diverged = np.zeros(self.n_sims, dtype=bool)
-        self.fail_time = np.full(self.n_sims, np.nan)
-        self.fail_reason = [""] * self.n_sims
-        self._sphere_force = np.zeros((self.n_sims, len(self.sphere_names), 3))
-        self._sphere_point = np.zeros((self.n_sims, len(self.sphere_names), 3))
+        #: perturbations (see stance_sim.tick): pushes (P, 6) and a support-surface track (N, 2)
+        self.push = np.zeros((0, 6))
+        self.ground = np.zeros((0, 2))
+        self.time = 0.0
+        self._k = 0
         self._last_sensing: Sensing | None = None
         self._reset_done = False
+        self._pool: concurrent.futures.ThreadPoolExecutor | None = None
+        if self.backend == "numpy":
+            from .reference import ReferencePhysics
+
+            self._reference = ReferencePhysics(self)
+
+    # ------------------------------------------------------------------ compiled-kernel inputs
+    def layout(self) -> tuple:
+        """The model constants and indices of :mod:`stance_sim.tick`, as one tuple of arrays."""
+        m = self.muscles
+        mjm = self.mj_model
+        idim = np.array([mjm.nq, mjm.nv, mjm.nu, mjm.nbody, mjm.nsite, mjm.ntendon, self.substeps,
+                         int(self.tendon == "compliant"), m.newton_iters, m.max_extra_iters,
+                         int(self.freeze_failed)], dtype=np.int64)
+        fpar = np.array([self.dt, m._beta, m.tol, ACTIVATION_MIN, T_ACT, T_DACT, DIVERGED_SPEED,
+                         COM_FAIL_HEIGHT, self._total_mass])
+        c = self.contact
+        cpar = np.array([1.5 * c.dissipation, c.mu_d, c.mu_s, c.mu_v, c.v_t], dtype=float)
+        lim = self.limits
+        lim_par = np.ascontiguousarray(np.stack([lim.upper, lim.lower, lim.k_upper, lim.k_lower, lim.damping,
+                                                 lim.transition]).reshape(6, len(lim)), dtype=float)
+        i64 = lambda a: np.ascontiguousarray(a, dtype=np.int64)  # noqa: E731
+        f64 = lambda a: np.ascontiguousarray(a, dtype=float)    # noqa: E731
+        return (i64(self._tendon_ids), i64(self._actuator_ids), m._const, m._tab, m._tab_par, idim, fpar,
+                i64(self._sphere_site_ids), i64(self._sphere_body_ids), i64(self._root_of_sphere),
+                f64(self._sphere_radius), f64(stiffness(self._sphere_radius, c)), cpar, i64(self._sphere_foot),
+                i64(self._foot_body_ids), i64(self._limit_q_adr), i64(self._limit_v_adr), lim_par,
+                i64(self._fail_sphere_idx), f64(self._body_mass), i64(self._body_root),
+                i64(np.stack([np.concatenate([self._q_adr, self._pelvis_q_adr]),
+                              np.concatenate([self._v_adr, self._pelvis_v_adr])])))
+
+    def state_arrays(self) -> tuple:
+        """(act, exc, fib, ft, sph, wr, status, steps): the live per-simulation state (tick.py)."""
+        return self.act, self.exc, self.fib, self.ft, self.sph, self.wr, self.status, self.steps
 
     # ------------------------------------------------------------------ geometry helpers
     def _posture_qpos(self, q7: np.ndarray, penetration: float) -> np.ndarray:
@@ -273,7 +318,7 @@ class Plant:
         return arr
 
     # ------------------------------------------------------------------ episode control
-    def reset(self, posture: np.ndarray, activation=0.01, penetration: float | None = None) -> Sensing:
+    def reset(self, posture: np.ndarray, activation=ACTIVATION_MIN, penetration: float | None = None) -> Sensing:
         """Place every simulation at rest in ``posture`` (B,7) rad with the feet flat on the ground.
 
         The body is lowered until the spheres' resting normal forces sum to its weight (default), or
@@ -283,29 +328,34 @@ class Plant:
         """
         posture = self._broadcast(posture, (self.n_sims, len(JOINT_NAMES)), "posture")
         act = self._broadcast(activation, (self.n_sims, self.n_muscles), "activation")
-        self.batch.reset(stage=mujoco.mjtStage.mjSTAGE_NONE)
-        self._qpos[:] = self._posture_qpos(posture, 0.0 if penetration is None else penetration)
-        self._qvel[:] = 0.0
-        self._ctrl[:] = 0.0
-        self._xfrc[:] = 0.0
-        self._qfrc[:] = 0.0
-        self.batch.forward(stage=mujoco.mjtStage.mjSTAGE_VEL)
+        qpos = self._posture_qpos(posture, 0.0 if penetration is None else penetration)
+        m = self.mj_model
+        for b, d in enumerate(self.data):
+            mujoco.mj_resetData(m, d)
+            d.qpos[:] = qpos[b]
+            mujoco.mj_step1(m, d)
         if penetration is None:
             # lower each body until its spheres, at rest, carry exactly its weight
-            self._qpos[:, self._pelvis_q_adr[1]] -= self._weight_bearing_drop()
-            self.batch.forward(stage=mujoco.mjtStage.mjSTAGE_VEL)
+            drop = self._weight_bearing_drop()
+            for b, d in enumerate(self.data):
+                d.qpos[self._pelvis_q_adr[1]] -= drop[b]
+                mujoco.mj_step1(m, d)
         self.time = 0.0
-        self.activation = np.clip(act, 0.01, 1.0)
-        self._excitation = self.activation.copy()
-        self.failed[:] = False
-        self.diverged[:] = False
-        self.fail_time[:] = np.nan
-        self.fail_reason = [""] * self.n_sims
-        L = self._ten_length[:, self._tendon_ids]
-        self.muscles.equilibrate(L, self.activation)
-        self._compute_contact()
+        self._k = 0
+        self.act[:] = np.clip(act, ACTIVATION_MIN, 1.0)
+        self.exc[:] = self.act
+        self.status[:] = 0
+        self.steps[:] = 0
+        rows = np.arange(self.n_sims, dtype=np.int64)
+        if self.backend == "numba":
+            tick.settle_rows(rows, self._addrs, self.layout(), self.act, self.fib, self.ft, self.sph, self.wr,
+                             self.steps, self.ground, self.muscles.tol, self.muscles.max_extra_iters)
+            tick.sense_rows(rows, self._addrs, self.layout(), self.sph, self._sense_buf)
+        else:
+            self._reference.settle(rows)
+            self._reference.sense(rows, self._sense_buf)
         self._reset_done = True
-        self._last_sensing = self._sense()
+        self._last_sensing = self._sensing()
         return self._last_sensing
 
     def _weight_bearing_drop(self) -> np.ndarray:
@@ -315,7 +365,8 @@ class Plant:
         Hunt–Crossley forces at zero penetration rate is monotone in dz, so bisection converges.
         """
         weight = self._total_mass * abs(self.mj_model.opt.gravity[2])
-        h0 = self._sphere_radius[None, :] - self._site_xpos[:, self._sphere_site_ids, 2]  # (B,S)
+        z = np.stack([d.site_xpos[self._sphere_site_ids, 2] for d in self.data])
+        h0 = self._sphere_radius[None, :] - z  # (B,S)
         lo = np.zeros(self.n_sims)
         hi = np.full(self.n_sims, 0.01)
         for _ in range(60):
@@ -326,189 +377,115 @@ class Plant:
             lo = np.where(heavy, lo, mid)
         return 0.5 * (lo + hi)
 
-    def static_penetration(self) -> float:
-        """Penetration (m) at which the spheres, sharing the body weight evenly, carry it."""
-        weight = self._total_mass * abs(self.mj_model.opt.gravity[2])
-        per = weight / len(self._sphere_radius)
-        from .contact import penetration_for_load
-
-        return float(np.mean(penetration_for_load(per, self._sphere_radius, self.contact)))
-
     def step(self, excitation: np.ndarray) -> Sensing:
         """Advance all running simulations by one control period with ``excitation`` (B,70) held."""
         if not self._reset_done:
             raise RuntimeError("Plant.step called before reset()")
         u = np.asarray(excitation, dtype=float)
         if u.shape != (self.n_sims, self.n_muscles):
-            u = self._broadcast(u, (self.n_sims, self.n_muscles), "excitation")
-        u = np.where(np.isfinite(u), u, 0.01)
-        running = ~self.frozen
-        self._excitation = np.where(running[:, None], u, self._excitation)
-        ids = np.flatnonzero(running)
-        for sub in range(self.substeps):
-            if ids.size == 0:
-                break
-            self._apply_forces()
-            if ids.size == self.n_sims:
-                self.batch.step(stage=mujoco.mjtStage.mjSTAGE_VEL)
-            else:
-                self.batch.step(ids=ids, stage=mujoco.mjtStage.mjSTAGE_VEL)
-            if self.backend == "numba":
-                self.activation = activation_step_rows(self.activation, self._excitation, self.dt,
-                                                       running, backend="numba")
-            else:
-                new_act = activation_step(self.activation, self._excitation, self.dt, backend="numpy")
-                self.activation = np.where(running[:, None], new_act, self.activation)
-            self._update_muscles()
-            self._compute_contact()
-            self._check_diverged(ids, round(self.time + (sub + 1) * self.dt, 12))
-            running = ~self.frozen
-            ids = np.flatnonzero(running)
-        self.time = round(self.time + self.control_period, 12)
-        self._check_failures(self.time)
-        self._last_sensing = self._sense()
+            try:
+                u = np.broadcast_to(u, (self.n_sims, self.n_muscles))
+            except ValueError as exc:
+                raise ValueError(f"excitation must broadcast to {(self.n_sims, self.n_muscles)}, "
+                                 f"got shape {np.shape(excitation)}") from exc
+        u = np.ascontiguousarray(u)
+        rows = np.flatnonzero(~self.frozen).astype(np.int64)
+        if rows.size:
+            self._step_rows(rows, u)
+        self._k += 1
+        self.time = tick_time(self._k, self.control_period)
+        self._last_sensing = self._sensing()
         return self._last_sensing
 
-    # ------------------------------------------------------------------ internals
-    def _update_muscles(self) -> None:
-        """Fibre update (backward Euler over the last step) at the current L^MT and activation."""
-        L = self._ten_length[:, self._tendon_cols]
-        Ldot = self._ten_velocity[:, self._tendon_cols]
-        m = self.muscles
-        frozen = np.flatnonzero(self.frozen)
-        if frozen.size:  # a failed row keeps its muscle state: results never depend on the batch
-            saved = [getattr(m, f)[frozen].copy() for f in _MUSCLE_STATE]
-        m.step(L, Ldot, self.activation)
-        if frozen.size:
-            for name, value in zip(_MUSCLE_STATE, saved):
-                getattr(m, name)[frozen] = value
-
-    def _apply_forces(self) -> None:
-        """Write the muscle, contact and limit forces of the current state for the next MuJoCo step."""
-        if len(self.limits):
-            self._qfrc[:, self._limit_v_adr] = self.limits.torque(self._qpos[:, self._limit_q_adr],
-                                                                  self._qvel[:, self._limit_v_adr])
-        if isinstance(self._actuator_cols, slice):
-            np.negative(self.muscles.tendon_force, out=self._ctrl[:, self._actuator_cols])
-        else:
-            self._ctrl[:, self._actuator_cols] = -self.muscles.tendon_force
-        if self._foot_wrench is not None:
-            wrench = self._foot_wrench    # same state: computed with the sphere forces
-        else:
-            com = self._xipos[:, self._foot_body_ids, :]  # (B,2,3) foot body CoM
-            wrench = foot_wrenches(self._sphere_force, self._sphere_point, com, self._sphere_foot,
-                                   backend="numpy")
-        xfrc = self._xfrc
-        xfrc[:] = 0.0
-        xfrc[:, self._foot_body_ids, :] = wrench
-
-    def _point_velocity(self, body_ids: np.ndarray, points: np.ndarray) -> np.ndarray:
-        """World-frame velocity (B,S,3) of points (B,S,3) fixed to bodies (S,)."""
-        cvel = self._cvel[:, body_ids, :]  # (B,S,6) [angular, linear] at the root subtree CoM
-        root_com = self._subtree_com[:, self._body_root[body_ids], :]
-        return cvel[..., 3:] + _cross(cvel[..., :3], points - root_com)
-
-    def _compute_contact(self) -> None:
-        if self.backend == "numba":
-            self._sphere_force, self._sphere_point, self._foot_wrench = self._plant_contact(
-                self._site_xpos, self._cvel, self._subtree_com, self._xipos)
+    def _step_rows(self, rows: np.ndarray, u: np.ndarray) -> None:
+        if self.backend == "numpy":
+            self._reference.step(rows, u, self._sense_buf)
             return
-        centers = self._site_xpos[:, self._sphere_site_ids, :]
-        _, point = contact_geometry(centers, self._sphere_radius)
-        vel = self._point_velocity(self._sphere_body_ids, point)
-        force, point = sphere_forces(centers, vel, self._sphere_radius, self.contact, backend="numpy")
-        self._sphere_force = force
-        self._sphere_point = point
-
-    def _check_diverged(self, ids: np.ndarray, t: float) -> None:
-        """End the episodes of ``ids`` whose state is non-finite or runaway, stamped at time t (s)."""
-        if ids.size == 0:
+        layout = self.layout_cached
+        args = (self._mptr, self._dptrs, self._addrs, layout) + self.state_arrays() + (u, self.push, self.ground,
+                                                                                       self._sense_buf)
+        n = min(self.nthread, rows.size)
+        if n <= 1:
+            tick.step_rows(rows, *args)
             return
-        if self.backend == "numba":
-            bad = np.empty(ids.size, dtype=np.bool_)
-            kernels.diverged_rows(self._qpos, self._qvel, self.muscles.tendon_force, ids, DIVERGED_SPEED, bad)
-        else:
-            every = ids.size == self.n_sims
-            q = self._qpos if every else self._qpos[ids]
-            v = self._qvel if every else self._qvel[ids]
-            tf = self.muscles.tendon_force if every else self.muscles.tendon_force[ids]
-            bad = ~(np.isfinite(q).all(axis=1) & np.isfinite(v).all(axis=1))
-            bad |= np.abs(v).max(axis=1) > DIVERGED_SPEED
-            bad |= ~np.isfinite(tf).all(axis=1)
-        status = getattr(self.batch, "status", None)   # (nsim,) live, nonzero: MuJoCo raised in the last call
-        if status is not None:
-            bad |= np.asarray(status)[ids] != 0
-        else:
-            bad |= np.array([bool(self.batch.error(i)) for i in ids.tolist()], dtype=bool)
-        for i in ids[bad].tolist():
-            self._fail(i, t, "diverged")
+        if self._pool is None:
+            self._pool = concurrent.futures.ThreadPoolExecutor(self.nthread - 1, thread_name_prefix="stance-plant")
+        chunks = np.array_split(rows, n)
+        futures = [self._pool.submit(tick.step_rows, c, *args) for c in chunks[1:]]
+        tick.step_rows(chunks[0], *args)
+        for f in futures:
+            f.result()
 
-    def _check_failures(self, t: float) -> None:
-        com_low = self._subtree_com[:, 0, 2] < COM_FAIL_HEIGHT
-        off = self._sphere_force[:, self._fail_sphere_idx, 2] <= 0.0   # (B, n_fail_spheres)
-        new = ~self.failed & (com_low | off.any(axis=1))
-        for i in np.flatnonzero(new).tolist():   # only the simulations failing at this tick
-            if com_low[i]:
-                self._fail(i, t, "com_low")
-            else:
-                self._fail(i, t, self._fail_labels[int(np.argmax(off[i]))])
+    @property
+    def layout_cached(self) -> tuple:
+        """:meth:`layout`, built once (the plant's constants do not change after construction)."""
+        lay = getattr(self, "_layout", None)
+        if lay is None or lay[5][10] != int(self.freeze_failed):
+            lay = self._layout = self.layout()
+        return lay
+
+    # ------------------------------------------------------------------ state as Sensing
+    @property
+    def failed(self) -> np.ndarray:
+        """(B,) bool: simulations with a failure event (diverged included)."""
+        return self.status[:, 0] != 0
+
+    @property
+    def diverged(self) -> np.ndarray:
+        return self.status[:, 1] != 0
 
     @property
     def frozen(self) -> np.ndarray:
         """(B,) bool: simulations that no longer step (failed and frozen, or diverged)."""
         return self.failed | self.diverged if self.freeze_failed else self.diverged.copy()
 
-    def _fail(self, i: int, t: float, reason: str) -> None:
-        if reason == "diverged":
-            self.diverged[i] = True
-        if self.failed[i]:
-            return
-        self.failed[i] = True
-        self.fail_time[i] = t
-        self.fail_reason[i] = reason
+    def failure_time(self, step: int) -> float:
+        """Sim time (s) of physics step ``step`` since reset, as the plant stamps failures."""
+        k, sub = divmod(int(step), self.substeps)
+        t = tick_time(k, self.control_period)
+        return t if sub == 0 else round(t + sub * self.dt, 12)
 
-    def _com_velocity(self) -> np.ndarray:
-        nb = self.mj_model.nbody
-        bodies = np.arange(1, nb)
-        v = self._point_velocity(bodies, self._xipos[:, 1:, :])
-        m = self._body_mass[1:]
-        return (v * m[None, :, None]).sum(axis=1) / self._total_mass
+    @property
+    def fail_time(self) -> np.ndarray:
+        return np.array([self.failure_time(s) if f else np.nan for f, s in zip(self.status[:, 0], self.status[:, 3])])
 
-    def _sense(self) -> Sensing:
+    @property
+    def fail_reason(self) -> list[str]:
+        return [self.failure_labels[c] if f else "" for f, c in zip(self.status[:, 0], self.status[:, 2])]
+
+    @property
+    def activation(self) -> np.ndarray:
+        return self.act
+
+    def _sensing(self) -> Sensing:
+        buf = self._sense_buf
+        sl = self._slices
         B = self.n_sims
-        force, point = self._sphere_force, self._sphere_point
-        grf = np.zeros((B, 2, 6))
-        torque = _cross(point, force)
-        for foot, sel in enumerate(self._foot_spheres):
-            grf[:, foot, :3] = force[:, sel, :].sum(axis=1)
-            grf[:, foot, 3:] = torque[:, sel, :].sum(axis=1)
-        total = grf.sum(axis=1)
-        fz = total[:, 2]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            cop = np.stack([-total[:, 4] / fz, total[:, 3] / fz, np.zeros(B)], axis=1)
-        cop[fz <= 0] = np.nan
-        m = self.muscles
+        coords = buf[:, sl["coords"]]
+        rates = buf[:, sl["coord_vel"]]
+        nj = len(JOINT_NAMES)
+        any_failed = bool(self.status[:, 0].any())
         return Sensing(
             t=np.full(B, self.time),
-            mt_length=self._ten_length[:, self._tendon_ids].copy(),
-            mt_velocity=self._ten_velocity[:, self._tendon_ids].copy(),
-            fiber_length=m.fiber_length.copy(),
-            fiber_velocity=m.fiber_velocity.copy(),
-            tendon_force=m.tendon_force.copy(),
-            activation=self.activation.copy(),
-            excitation=self._excitation.copy(),
-            q=self._qpos[:, self._q_adr].copy(),
-            qdot=self._qvel[:, self._v_adr].copy(),
-            pelvis=self._qpos[:, self._pelvis_q_adr].copy(),
-            pelvis_vel=self._qvel[:, self._pelvis_v_adr].copy(),
-            com=self._subtree_com[:, 0, :].copy(),
-            com_vel=self._com_velocity(),
-            cop=cop,
-            grf=grf,
-            sphere_force=force.copy(),
-            failed=self.failed.copy(),
-            fail_time=self.fail_time.copy(),
-            fail_reason=list(self.fail_reason),
+            mt_length=buf[:, sl["mt_length"]].copy(),
+            mt_velocity=buf[:, sl["mt_velocity"]].copy(),
+            fiber_length=self.fib[:, 0].copy(),
+            fiber_velocity=self.fib[:, 2].copy(),
+            tendon_force=self.ft.copy(),
+            activation=self.act.copy(),
+            excitation=self.exc.copy(),
+            q=coords[:, :nj].copy(),
+            qdot=rates[:, :nj].copy(),
+            pelvis=coords[:, nj:].copy(),
+            pelvis_vel=rates[:, nj:].copy(),
+            com=buf[:, sl["com"]].copy(),
+            com_vel=buf[:, sl["com_vel"]].copy(),
+            cop=buf[:, sl["cop"]].copy(),
+            grf=buf[:, sl["grf"]].reshape(B, 2, 6).copy(),
+            sphere_force=self.sph[:, :, :3].copy(),
+            failed=self.failed,
+            fail_time=self.fail_time if any_failed else np.full(B, np.nan),
+            fail_reason=self.fail_reason if any_failed else [""] * B,
         )
 
     @property
@@ -517,3 +494,19 @@ class Plant:
         if self._last_sensing is None:
             raise RuntimeError("no sensing before reset()")
         return self._last_sensing
+
+    def close(self) -> None:
+        """Stop the plant's worker threads (also done when the plant is garbage-collected)."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=True)
+            self._pool = None
+
+    def __del__(self) -> None:  # pragma: no cover - interpreter shutdown order varies
+        try:
+            self.close()
+        except Exception:
+            pass
+
+
+__all__ = ["Plant", "Sensing", "COM_FAIL_HEIGHT", "DIVERGED_SPEED", "BACKENDS", "select_backend", "tick_time",
+           "JOINT_NAMES", "PELVIS_NAMES"]

@@ -1,0 +1,163 @@
+"""A whole direct-mode episode of one simulation as compiled code: controller, delays, plant, J.
+
+Per control tick k of simulation b (the order of :func:`stance_controller.episode.run_episodes`):
+
+  1. sensing s_k = (L, L̇) of the 70 tendons at the current state;
+  2. the τ_fb line (n_fb ticks, pre-filled with (L_initial, 0)) gives the delayed sensing;
+  3. :func:`stance_controller.feedback.feedback_row` turns it into an excitation, which enters the
+     τ_trans line (n_trans ticks, pre-filled with the excitation of (L_initial, 0));
+  4. the excitation leaving that line acts over the tick: :func:`stance_sim.tick.plant_tick`;
+  5. Eq 18: J_stability += Σ_n |q_n − q_n(0)|·period while the simulation was standing during the
+     tick; the activation is summed over the Eq 15 window (ticks ``k_window`` = [k0, k1] of the
+     state after the tick).
+
+The episode ends after ``n_ticks`` ticks, or when the simulation freezes (a failure with
+freezing on, or divergence). Nothing returns to Python between ticks, and one simulation's
+numbers do not depend on any other's: :func:`run_rows` spreads simulations over threads.
+"""
+from __future__ import annotations
+
+import concurrent.futures
+
+import numpy as np
+
+from stance_sim import tick
+from stance_sim.kernels import jit
+
+from .feedback import feedback_row
+
+
+@jit
+def stability_increment(q, q0, period):
+    """Eq 18 over one tick: Σ_n |q_n − q0_n| (in joint order, sequentially) × period (rad·s)."""
+    s = 0.0
+    for c in range(q.shape[0]):
+        s += np.abs(q[c] - q0[c])
+    return s * period
+
+
+@jit
+def stability_increments(q, q0, period, standing, j_stab):
+    """:func:`stability_increment` added to j_stab (B,) for the rows that were standing (B,)."""
+    for b in range(q.shape[0]):
+        if standing[b]:
+            j_stab[b] += stability_increment(q[b], q0[b], period)
+
+
+@jit
+def episode_row(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, status, steps, push, ground,
+                u_ff, kp, kd, L0, Ldot0, v_max, n_fb, n_trans, n_ticks, period, k_window,
+                j_stab, act_sum, n_window, final_q):
+    """Run simulation b's episode (see module docstring); writes j_stab[b], act_sum[b],
+    n_window[b] and final_q[b] (7 joint angles, rad)."""
+    tendon_ids = layout[0]
+    qv_adr = layout[21]
+    idim = layout[5]
+    views = tick._views(addr, idim)
+    qpos = views[0]
+    ten_length = views[5]
+    ten_velocity = views[6]
+    M = tendon_ids.shape[0]
+    nj = final_q.shape[1]
+    L = np.empty(M)
+    Ld = np.zeros(M)
+    for j in range(M):
+        L[j] = ten_length[tendon_ids[j]]
+    q0 = np.empty(nj)
+    qn = np.empty(nj)
+    for c in range(nj):
+        q0[c] = qpos[qv_adr[0, c]]
+    # delay lines, pre-filled with the sensing (L_initial, 0) and the excitation it gives
+    e0 = np.empty(M)
+    feedback_row(L, Ld, u_ff, kp, kd, L0, Ldot0, v_max, e0)
+    ring_s = np.empty((max(n_fb, 1), 2, M))
+    ring_t = np.empty((max(n_trans, 1), M))
+    for i in range(ring_s.shape[0]):
+        for j in range(M):
+            ring_s[i, 0, j] = L[j]
+            ring_s[i, 1, j] = 0.0
+    for i in range(ring_t.shape[0]):
+        for j in range(M):
+            ring_t[i, j] = e0[j]
+    hs = 0
+    ht = 0
+    dL = np.empty(M)
+    dLd = np.empty(M)
+    e = np.empty(M)
+    u = np.empty(M)
+    js = 0.0
+    n_win = 0
+    for k in range(n_ticks):
+        for j in range(M):
+            L[j] = ten_length[tendon_ids[j]]
+            Ld[j] = ten_velocity[tendon_ids[j]]
+        if n_fb > 0:
+            for j in range(M):
+                dL[j] = ring_s[hs, 0, j]
+                dLd[j] = ring_s[hs, 1, j]
+                ring_s[hs, 0, j] = L[j]
+                ring_s[hs, 1, j] = Ld[j]
+            hs = (hs + 1) % n_fb
+        else:
+            for j in range(M):
+                dL[j] = L[j]
+                dLd[j] = Ld[j]
+        feedback_row(dL, dLd, u_ff, kp, kd, L0, Ldot0, v_max, e)
+        if n_trans > 0:
+            for j in range(M):
+                u[j] = ring_t[ht, j]
+                ring_t[ht, j] = e[j]
+            ht = (ht + 1) % n_trans
+        else:
+            for j in range(M):
+                u[j] = e[j]
+        standing = status[b, 0] == 0
+        alive = tick.plant_tick(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, status, steps, u,
+                                push, ground)
+        if standing:
+            for c in range(nj):
+                qn[c] = qpos[qv_adr[0, c]]
+            js += stability_increment(qn, q0, period)
+        if k_window[0] <= k + 1 <= k_window[1]:
+            for j in range(M):
+                act_sum[b, j] += act[b, j]
+            n_win += 1
+        if not alive:
+            break
+    j_stab[b] = js
+    n_window[b] = n_win
+    for c in range(nj):
+        final_q[b, c] = qpos[qv_adr[0, c]]
+
+
+def run_rows(plant, u_ff, kp, kd, L0, Ldot0, n_fb: int, n_trans: int, n_ticks: int,
+             k_window: tuple[int, int], nthread: int | None = None) -> dict[str, np.ndarray]:
+    """Run the episode of every simulation of a freshly reset ``plant`` (B rows of the (B, M)
+    controller arrays), on ``nthread`` threads (None → the plant's). Returns j_stab (B,) rad·s,
+    act_sum (B, M), n_window (B,) and final_q (B, 7) rad; the plant's state arrays hold the end
+    state (status: failure flags, codes and steps)."""
+    B = plant.n_sims
+    M = plant.n_muscles
+    out = {"j_stab": np.zeros(B), "act_sum": np.zeros((B, M)), "n_window": np.zeros(B, dtype=np.int64),
+           "final_q": np.zeros((B, 7))}
+    layout = plant.layout_cached
+    f64 = lambda a: np.ascontiguousarray(np.broadcast_to(a, (B, M)), dtype=float)  # noqa: E731
+    u_ff, kp, kd, L0, Ldot0 = (f64(a) for a in (u_ff, kp, kd, L0, Ldot0))
+    vmax = np.ascontiguousarray(plant.vmax_mps, dtype=float)
+    kw = np.array(k_window, dtype=np.int64)
+    state = plant.state_arrays()
+
+    def one(b: int) -> None:
+        episode_row(b, plant._mptr, int(plant._dptrs[b]), plant._addrs[b], layout, *state, plant.push, plant.ground,
+                    u_ff[b], kp[b], kd[b], L0[b], Ldot0[b], vmax, int(n_fb), int(n_trans), int(n_ticks),
+                    float(plant.control_period), kw, out["j_stab"], out["act_sum"], out["n_window"], out["final_q"])
+
+    n = plant.nthread if nthread is None else max(1, int(nthread))
+    if n <= 1 or B == 1:
+        for b in range(B):
+            one(b)
+    else:
+        with concurrent.futures.ThreadPoolExecutor(min(n, B), thread_name_prefix="stance-episode") as pool:
+            for f in [pool.submit(one, b) for b in range(B)]:
+                f.result()
+    return out
