@@ -24,4 +24,21 @@ mkdir -p "$OUT"
 echo "stance: live graph, preset $PRESET, ${DURATION} s, output $OUT (ROS_DOMAIN_ID=$ROS_DOMAIN_ID)"
 "$ROOT/.venv/bin/stance-graph" --preset "$PRESET" --duration "$DURATION" --record "$OUT/bag"
 "$ROOT/.venv/bin/stance-eval" report "$OUT/bag" --out "$OUT/report"
+# watch it: a 10 s clip from the analysis window (or the whole run if it is shorter) and a frame strip
+RENDER=("$ROOT/.venv/bin/stance-render" "$OUT/bag" --out "$OUT/report/stance.mp4" --strip "$OUT/report/frames.png")
+if "${RENDER[@]}" --start 30 --end 40 || "${RENDER[@]}"; then
+  {
+    echo
+    echo "## The run, watched"
+    echo
+    echo "Side view (anterior to the right), muscles coloured by activation (blue 0 → red 1), contact"
+    echo "spheres orange while touching, CoM green, CoP yellow, ground reactions magenta (1 mm/N):"
+    echo
+    echo "![frames of the run](frames.png)"
+    echo
+    echo "Video: [stance.mp4](stance.mp4) (\`stance-render\`, real time)."
+  } >> "$OUT/report/report.md"
+else
+  echo "stance: no video (stance-render failed; see above)" >&2
+fi
 echo "stance: report in $OUT/report/report.md"

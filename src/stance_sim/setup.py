@@ -33,6 +33,8 @@ setup(
             "stance-plant = stance_sim.plant_node:main",
             "topic = stance_sim.topic_tool:main",
             "stance-topic = stance_sim.topic_tool:main",
+            "render = stance_sim.render:main",
+            "stance-render = stance_sim.render:main",
             "convert_model = stance_sim.osim.cli:main",
             "stance-convert-model = stance_sim.osim.cli:main",
         ],

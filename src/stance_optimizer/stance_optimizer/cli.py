@@ -29,6 +29,16 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--seed", type=int, default=1, help="CMA-ES seed (positive)")
     ap.add_argument("--workers", type=int, default=0, help="local worker processes (0 = direct mode)")
     ap.add_argument("--worker-timeout", type=float, default=600.0, help="s before a silent request is re-sent")
+    ap.add_argument("--backend", choices=("auto", "direct", "ros", "graph"), default="auto",
+                    help="where episodes run: auto = ros with --workers > 0, else direct; graph = live "
+                         "node graphs driven through parameter and Trigger services (--graphs N)")
+    ap.add_argument("--graphs", type=int, default=2,
+                    help="--backend graph: local graphs (plant + controller processes, one namespace each)")
+    ap.add_argument("--graph-controller", default="neural",
+                    help="--backend graph: 'neural', or the command of your own controller node that "
+                         "keeps the contract (docs/own-controller.md)")
+    ap.add_argument("--graph-controller-node", default="stance_controller",
+                    help="--backend graph: the controller's node name (its parameter services)")
     ap.add_argument("--nthread", type=int, default=None, help="threads of the batched plant")
     ap.add_argument("--model", default=None, help="model card (default models/stance70.yaml)")
     ap.add_argument("--muscle-set", default="gait2392", choices=("gait2392", "toy"))
@@ -93,7 +103,20 @@ def _joint_arguments(ap: argparse.ArgumentParser) -> None:
 @contextlib.contextmanager
 def _backend(args: argparse.Namespace):
     from .evaluators import DirectBackend, PoolBackend
-    if args.workers <= 0:
+    kind = args.backend if args.backend != "auto" else ("ros" if args.workers > 0 else "direct")
+    if kind == "graph":
+        from .graph_backend import GraphBackend, LocalGraphs
+        from stance_sim.model import load_model
+        if args.graphs < 1:
+            raise SystemExit(f"stance-optimize: --graphs must be >= 1, got {args.graphs}")
+        model = load_model(args.model, muscle_set=args.muscle_set)
+        params = {"muscle_set": args.muscle_set} if args.graph_controller == "neural" else {}
+        plant = {"muscle_set": args.muscle_set, **({"model": args.model} if args.model else {})}
+        with LocalGraphs(args.graphs, args.graph_controller, plant_params=plant, controller_params=params) as graphs, \
+                GraphBackend(graphs.namespaces, model, controller=args.graph_controller_node) as backend:
+            yield backend
+        return
+    if kind == "direct":
         yield DirectBackend(model_path=args.model, nthread=args.nthread)
         return
     from .pool import LocalWorkers, WorkerPool

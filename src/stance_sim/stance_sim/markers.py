@@ -41,12 +41,18 @@ class MarkerBuilder:
         self.scene = Scene(model)
         self.n_muscles = len(model.muscle_names)
         self.n_spheres = len(model.spheres.names)
+        self._cache: dict[tuple[str, int], Marker] = {}
 
     def _marker(self, ns: str, i: int, kind: int, ns_stamp: int, rgba=(1.0, 1.0, 1.0, 1.0)) -> Marker:
-        m = Marker(ns=ns, id=i, type=kind, action=Marker.ADD)
-        m.header.frame_id = rc.WORLD_FRAME
+        """The (reused) marker ``ns``/``i``, stamped, coloured, action ADD (messages are built once:
+        constructing ~85 Markers per frame cost more than filling them)."""
+        m = self._cache.get((ns, i))
+        if m is None:
+            m = self._cache[(ns, i)] = Marker(ns=ns, id=i, type=kind)
+            m.header.frame_id = rc.WORLD_FRAME
+            m.pose.orientation.w = 1.0
+        m.action = Marker.ADD
         rc.set_stamp(m.header.stamp, ns_stamp)
-        m.pose.orientation.w = 1.0
         m.color.r, m.color.g, m.color.b, m.color.a = (float(c) for c in rgba)
         return m
 

@@ -1,0 +1,430 @@
+"""Episodes through the live node graph: the optimizer's graph backend (``stance-optimize … --backend graph``).
+
+Each candidate runs as one episode of a real plant node and a real controller node, driven only
+through ROS interfaces, so the controller may be any node that keeps the contract below (yours
+included, docs/own-controller.md). Several graphs, one plant and one controller per namespace
+(``/stance_graph_0``, ``/stance_graph_1``, …), evaluate a generation in parallel; the graph is
+deterministic, so the numbers equal direct mode bit for bit (tested).
+
+Per candidate, on a free graph:
+  1. the plant's parameters (rcl_interfaces/srv/SetParameters on ``<ns>/stance_plant``): initial
+     posture and activation, duration, timestep, control period, tendon, limit forces,
+     stop_on_failure, ``preset: ''``, ``autostart: false``;
+  2. the controller's parameters (SetParameters on ``<ns>/<controller node>``): whatever the
+     candidate names (for the neural controller: ``u_ff.<pair>``, ``gains.<name>``,
+     ``objective_posture.<joint>``, ``tau_fb``, ``tau_trans``, ``control_period``);
+  3. ``<ns>/stance/plant/reset`` then ``<ns>/stance/plant/start`` (std_srvs/Trigger);
+  4. the outcome from ``<ns>/stance/status`` (state ``ended``: reason, t_fail, j_stability, q).
+
+The controller contract (what a node must keep to be optimised this way):
+  * it subscribes ``stance/muscle_states`` and publishes ``stance/excitation`` with relative names
+    (so ``-r __ns:=/stance_graph_0`` moves it into a graph), stamps each excitation with the sim
+    time it acts at, and answers every sensing stamped 0 (docs/ros.md, "Writing your own
+    controller");
+  * it declares every parameter the optimizer sets, as a double, and accepts them through the
+    standard parameter services, rejecting bad values with a reason;
+  * a change takes effect at the next episode start (the next sensing stamped 0), never mid-episode.
+
+Example (two local graphs of the neural controller, one batch of episode rows)::
+
+    from stance_optimizer.graph_backend import GraphBackend, LocalGraphs
+    with LocalGraphs(2) as graphs, GraphBackend(graphs.namespaces) as backend:
+        results, reasons = backend.run("episode", header, rows)   # as DirectBackend.run
+
+``GraphEpisodes`` is the layer below: ``run([Job(plant_params, controller_params), …])`` →
+``[Outcome]`` for any controller node and any parameter names.
+"""
+from __future__ import annotations
+
+import os
+import shlex
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from typing import Any, Sequence
+
+import numpy as np
+
+from stance_sim import contract as C
+
+#: Namespace prefix of the graphs LocalGraphs starts.
+NS_PREFIX = "/stance_graph_"
+
+
+class GraphBackendError(RuntimeError):
+    """A graph refused a parameter or a service call, or did not answer in time (names which)."""
+
+
+@dataclass
+class Job:
+    """One episode: plant parameters and controller parameters (name → value; SI units)."""
+
+    plant: dict[str, Any]
+    controller: dict[str, Any]
+
+
+@dataclass
+class Outcome:
+    """What the plant's status said at the end of the episode."""
+
+    reason: str          # '' = stood / completed; else the failure reason
+    t_fail: float        # s (= duration when it stood)
+    j_stability: float   # rad·s (Eq 18)
+    time: float          # s of sim time at the end
+    tick: int
+    q: np.ndarray        # (7,) rad: the final joint angles
+    namespace: str = ""
+    values: dict[str, str] = field(default_factory=dict)
+
+
+def _param_msg(name: str, value: Any):
+    from rclpy.parameter import Parameter
+
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if isinstance(value, (list, tuple)):
+        value = [float(v) for v in value]
+    elif isinstance(value, (np.floating, np.integer)) and not isinstance(value, bool):
+        value = value.item()
+    return Parameter(name, value=value).to_parameter_msg()
+
+
+class _Slot:
+    """The client end of one graph (namespace): its parameter and Trigger clients, its status."""
+
+    def __init__(self, node, ns: str, controller: str) -> None:
+        from diagnostic_msgs.msg import DiagnosticStatus
+        from rcl_interfaces.srv import SetParameters
+        from std_srvs.srv import Trigger
+
+        from stance_sim import ros_common as rc
+
+        self.ns = ns
+        self.set_plant = node.create_client(SetParameters, f"{C.absolute(C.PLANT_NODE, ns)}/set_parameters")
+        self.set_ctrl = node.create_client(SetParameters, f"{C.absolute(controller, ns)}/set_parameters")
+        self.reset = node.create_client(Trigger, C.absolute(C.SRV_RESET, ns))
+        self.start = node.create_client(Trigger, C.absolute(C.SRV_START, ns))
+        node.create_subscription(DiagnosticStatus, C.absolute(C.TOPIC_STATUS, ns), self._on_status,
+                                 rc.QOS_STATUS)
+        self.status: dict[str, str] = {}
+        self.message = ""
+        self.job: int | None = None
+        self.stage = "idle"
+        self.future = None
+        self.episode = -1
+        self.since = 0.0
+
+    def clients(self):
+        return (self.set_plant, self.set_ctrl, self.reset, self.start)
+
+    def _on_status(self, msg) -> None:
+        self.status = {kv.key: kv.value for kv in msg.values}
+        self.message = msg.message
+
+
+class GraphEpisodes:
+    """Runs :class:`Job` lists on the graphs in ``namespaces`` (one episode per free graph at a time).
+
+    controller: the controller node's name inside each namespace (``stance_controller``,
+    ``stance_pd_controller`` or your node's). timeout: wall s per service call and per episode
+    (the plant's own ``excitation_timeout`` ends a stuck episode before that)."""
+
+    def __init__(self, namespaces: Sequence[str], controller: str = C.CONTROLLER_NODE,
+                 context=None, timeout: float = 600.0) -> None:
+        import rclpy
+
+        from stance_sim import ros_common as rc
+
+        if not namespaces:
+            raise ValueError("namespaces: need at least one graph")
+        self.namespaces = [C.check_namespace("namespace", ns) for ns in namespaces]
+        if len(set(self.namespaces)) != len(self.namespaces):
+            raise ValueError(f"namespaces: each graph needs its own, got {self.namespaces}")
+        self._own_context = context is None
+        if context is None:
+            rc.ensure_localhost_discovery()
+            context = rclpy.Context()
+            rclpy.init(context=context)
+        self.context = context
+        self.node = rclpy.create_node(f"stance_graph_backend_{os.getpid()}", context=context)
+        self.ex = rc.make_executor(context, "single")
+        self.ex.add_node(self.node)
+        self.timeout = float(timeout)
+        self.slots = [_Slot(self.node, ns, controller) for ns in self.namespaces]
+        self.episodes = 0
+
+    def wait_ready(self, timeout: float = 120.0) -> None:
+        """Wait until every graph's services are up (GraphBackendError naming the missing ones)."""
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            missing = [c.srv_name for s in self.slots for c in s.clients() if not c.service_is_ready()]
+            if not missing:
+                return
+            self.ex.spin_once(timeout_sec=0.05)
+        raise GraphBackendError(f"services not available within {timeout:g} s: {missing[:4]}")
+
+    # -- the per-slot state machine ----------------------------------------------------------------
+    def _call(self, slot: _Slot, client, request, stage: str) -> None:
+        slot.future = client.call_async(request)
+        slot.stage = stage
+        slot.since = time.monotonic()
+
+    def _set(self, slot: _Slot, client, params: dict, stage: str) -> None:
+        from rcl_interfaces.srv import SetParameters
+
+        req = SetParameters.Request(parameters=[_param_msg(k, v) for k, v in params.items()])
+        self._call(slot, client, req, stage)
+
+    def _check_set(self, slot: _Slot, who: str, params: dict) -> None:
+        res = slot.future.result()
+        bad = [(name, r.reason) for name, r in zip(params, res.results) if not r.successful]
+        if len(res.results) != len(params) or bad:
+            raise GraphBackendError(f"{slot.ns}: the {who} refused {bad[:3] or 'the parameters'}")
+
+    def _advance(self, slot: _Slot, jobs: list[Job]) -> None:
+        from std_srvs.srv import Trigger
+
+        job = jobs[slot.job]
+        if slot.stage == "plant":
+            self._check_set(slot, "plant", job.plant)
+            self._set(slot, slot.set_ctrl, job.controller, "controller")
+        elif slot.stage == "controller":
+            self._check_set(slot, "controller", job.controller)
+            self._call(slot, slot.reset, Trigger.Request(), "reset")
+        elif slot.stage == "reset":
+            res = slot.future.result()
+            if not res.success:
+                raise GraphBackendError(f"{slot.ns}: reset refused: {res.message}")
+            slot.episode = int(res.message.split()[1])     # "episode N ready (idle)"
+            self._call(slot, slot.start, Trigger.Request(), "start")
+        elif slot.stage == "start":
+            res = slot.future.result()
+            if not res.success:
+                raise GraphBackendError(f"{slot.ns}: start refused: {res.message}")
+            slot.stage, slot.future, slot.since = "running", None, time.monotonic()
+
+    def _finished(self, slot: _Slot) -> Outcome | None:
+        st = slot.status
+        if st.get("state") != "ended" or st.get("episode") != str(slot.episode):
+            return None
+        q = np.array([float(x) for x in st.get("q", "").split(",") if x], dtype=float)
+        return Outcome(reason="" if slot.message == "completed" else slot.message,
+                       t_fail=float(st["t_fail"]), j_stability=float(st["j_stability"]),
+                       time=float(st["time"]), tick=int(st["tick"]), q=q, namespace=slot.ns,
+                       values=dict(st))
+
+    def run(self, jobs: Sequence[Job]) -> list[Outcome]:
+        """Run every job once; outcomes in job order (each depends on its job only)."""
+        jobs = list(jobs)
+        out: list[Outcome | None] = [None] * len(jobs)
+        todo = list(range(len(jobs)))
+        while any(o is None for o in out):
+            for slot in self.slots:
+                if slot.stage == "idle" and todo:
+                    slot.job = todo.pop(0)
+                    self._set(slot, slot.set_plant, jobs[slot.job].plant, "plant")
+                elif slot.stage == "running":
+                    o = self._finished(slot)
+                    if o is not None:
+                        out[slot.job] = o
+                        self.episodes += 1
+                        slot.stage, slot.job = "idle", None
+                        continue
+                elif slot.future is not None and slot.future.done():
+                    self._advance(slot, jobs)
+                if slot.stage != "idle" and time.monotonic() - slot.since > self.timeout:
+                    raise GraphBackendError(f"{slot.ns}: no answer in stage '{slot.stage}' within "
+                                            f"{self.timeout:g} s")
+            self.ex.spin_once(timeout_sec=0.01)
+        return out  # type: ignore[return-value]
+
+    def close(self) -> None:
+        import rclpy
+
+        self.ex.remove_node(self.node)
+        self.node.destroy_node()
+        self.ex.shutdown(timeout_sec=1.0)
+        if self._own_context:
+            rclpy.try_shutdown(context=self.context)
+
+    def __enter__(self) -> "GraphEpisodes":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+# --- episode rows (stance_optimizer.kernels layout) ↔ neural-controller jobs ----------------------
+
+
+def neural_jobs(header: np.ndarray, rows: np.ndarray, model) -> list[Job]:
+    """Jobs for the neural controller from packed episode rows and header (kernels.py layout);
+    ValueError naming what the graph cannot express (activation windows, custom failure spheres,
+    per-muscle values that are not per pair / per gain group)."""
+    from stance_controller.gains import GAIN_NAMES, group_indices
+    from stance_sim.model import JOINT_NAMES
+
+    from .kernels import unpack_episode_header, unpack_episode_rows
+
+    kw, muscle_set = unpack_episode_header(header)
+    if muscle_set != model.muscle_set:
+        raise ValueError(f"graph backend: rows are for muscle set {muscle_set!r}, the graphs run "
+                         f"{model.muscle_set!r}")
+    if kw["activation_window"] is not None:
+        raise ValueError("graph backend: activation windows (the u_ff search) are not reported by "
+                         "the plant's status; use direct mode or the workers")
+    if kw["failure_spheres_code"] != -1:
+        raise ValueError("graph backend: only the plant's default failure spheres (heel and toe)")
+    if kw["limit_forces"] is True:
+        raise ValueError("graph backend: limit_forces 'all of the card's' has no plant parameter")
+    f = unpack_episode_rows(rows)
+    pair_first = np.array([int(np.flatnonzero(model.pair_index == p)[0]) for p in range(len(model.pair_names))])
+    gi = group_indices(model.groups)
+    group_first = np.array([int(np.flatnonzero(gi == g)[0]) for g in range(len(GAIN_NAMES) // 2)])
+    plant_common = {"preset": "", "autostart": False, "duration": kw["duration"],
+                    "timestep": kw["dt"], "control_period": kw["control_period"],
+                    "tendon": kw["tendon"], "stop_on_failure": kw["stop_on_failure"],
+                    "limit_forces": kw["limit_forces"] is None, "muscle_set": muscle_set}
+    jobs = []
+    for b in range(rows.shape[0]):
+        u_pairs = f["u_ff"][b, pair_first]
+        gains = np.empty(len(GAIN_NAMES))
+        gains[0::2], gains[1::2] = f["kp"][b, group_first], f["kd"][b, group_first]
+        if not (np.array_equal(u_pairs[model.pair_index], f["u_ff"][b])
+                and np.array_equal(gains[0::2][gi], f["kp"][b]) and np.array_equal(gains[1::2][gi], f["kd"][b])):
+            raise ValueError(f"graph backend: row {b}: u_ff must be equal within each left/right pair "
+                             f"and kp, kd within each gain group (the controller's parameters)")
+        ctrl = {f"u_ff.{p}": float(v) for p, v in zip(model.pair_names, u_pairs)}
+        ctrl.update({f"gains.{n}": float(v) for n, v in zip(GAIN_NAMES, gains)})
+        ctrl.update({f"objective_posture.{j}": float(v) for j, v in zip(JOINT_NAMES, f["objective_posture"][b])})
+        ctrl.update(tau_fb=kw["tau_fb"], tau_trans=kw["tau_trans"], control_period=kw["control_period"])
+        plant = dict(plant_common, initial_posture=f["initial_posture"][b].tolist(),
+                     initial_activation=f["initial_activation"][b].tolist())
+        jobs.append(Job(plant, ctrl))
+    return jobs
+
+
+def outcome_rows(outcomes: Sequence[Outcome], duration: float) -> tuple[np.ndarray, list[str]]:
+    """Episode result rows (kernels.py layout, R = 81) from outcomes: J_fail by Eq 17 as direct
+    mode computes it; mean activation NaN (no window); final posture = the status's q."""
+    from stance_controller.episode import objective_terms
+
+    from .kernels import EPISODE_R, N_JOINTS, N_MUSCLES
+
+    out = np.full((len(outcomes), EPISODE_R), np.nan)
+    t_fail = np.array([o.t_fail for o in outcomes], dtype=float)
+    out[:, 0] = t_fail
+    out[:, 1] = [1.0 if o.reason else 0.0 for o in outcomes]
+    out[:, 2] = objective_terms(t_fail, duration)
+    out[:, 3] = [o.j_stability for o in outcomes]
+    for i, o in enumerate(outcomes):
+        if o.q.shape == (N_JOINTS,):
+            out[i, 4 + N_MUSCLES:] = o.q
+    return out, [o.reason for o in outcomes]
+
+
+class GraphBackend:
+    """A RowBackend (``run(kernel, header, rows)``) whose 'episode' kernel runs on node graphs."""
+
+    def __init__(self, namespaces: Sequence[str], model=None, controller: str = C.CONTROLLER_NODE,
+                 context=None, timeout: float = 600.0, ready_timeout: float = 120.0) -> None:
+        if model is None:
+            from stance_sim.model import load_model
+
+            model = load_model()
+        self.model = model
+        self.last_outcomes: list[Outcome] = []
+        self.episodes = GraphEpisodes(namespaces, controller, context, timeout)
+        self.episodes.wait_ready(ready_timeout)
+
+    def run(self, kernel: str, header: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, list[str]]:
+        if kernel != "episode":
+            raise ValueError(f"graph backend: only the 'episode' kernel runs on graphs, not {kernel!r}")
+        rows = np.atleast_2d(np.asarray(rows, dtype=float))
+        outcomes = self.last_outcomes = self.episodes.run(neural_jobs(np.asarray(header, float), rows, self.model))
+        return outcome_rows(outcomes, float(header[0]))
+
+    def close(self) -> None:
+        self.episodes.close()
+
+    def __enter__(self) -> "GraphBackend":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+# --- local graphs as processes --------------------------------------------------------------------
+
+
+def controller_command(kind_or_cmd: str) -> list[str]:
+    """The controller's command line: 'neural', 'pd', or a shell command of your own node."""
+    if kind_or_cmd == "neural":
+        return [sys.executable, "-m", "stance_controller.controller_node"]
+    if kind_or_cmd == "pd":
+        return [sys.executable, "-m", "stance_controller.pd_node"]
+    cmd = shlex.split(kind_or_cmd)
+    if not cmd:
+        raise ValueError("controller: empty command")
+    return cmd
+
+
+class LocalGraphs:
+    """Start ``n`` graphs (plant + controller processes) in namespaces ``/stance_graph_<i>``.
+
+    Each controller gets ``-r __ns:=<ns> -r /clock:=<ns>/clock`` (its own sim clock); the plant
+    ``-r __ns:=<ns>`` and ``autostart: false`` (the backend starts each episode). Processes are
+    stopped with SIGINT (then SIGTERM) on exit."""
+
+    def __init__(self, n: int, controller: str = "neural", plant_params: dict | None = None,
+                 controller_params: dict | None = None, prefix: str = NS_PREFIX,
+                 env: dict | None = None, log_dir: str | None = None) -> None:
+        if n < 1:
+            raise ValueError(f"graphs: need at least 1, got {n}")
+        self.namespaces = [f"{prefix}{i}" for i in range(n)]
+        self.controller = controller
+        self.plant_params = {"autostart": False, "excitation_timeout": 60.0, **(plant_params or {})}
+        self.controller_params = dict(controller_params or {})
+        self.env = dict(os.environ if env is None else env)
+        self.env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        self.log_dir = log_dir
+        self.procs: list[subprocess.Popen] = []
+
+    def __enter__(self) -> "LocalGraphs":
+        from stance_controller.graph import _ros_args
+
+        try:
+            for ns in self.namespaces:
+                plant = [sys.executable, "-m", "stance_sim.plant_node"] + _ros_args(self.plant_params) \
+                    + ["-r", f"__ns:={ns}"]
+                ctrl = controller_command(self.controller) + _ros_args(self.controller_params) \
+                    + ["-r", f"__ns:={ns}", "-r", f"/clock:={ns}/clock"]
+                for name, cmd in (("plant", plant), ("controller", ctrl)):
+                    log = subprocess.DEVNULL
+                    if self.log_dir:
+                        os.makedirs(self.log_dir, exist_ok=True)
+                        log = open(os.path.join(self.log_dir, f"{ns.strip('/')}_{name}.log"), "w")
+                    self.procs.append(subprocess.Popen(cmd, env=self.env, stdout=log,
+                                                       stderr=subprocess.STDOUT))
+        except BaseException:
+            self.__exit__()
+            raise
+        return self
+
+    def check(self) -> None:
+        """GraphBackendError when a graph process has exited."""
+        dead = [(p.args[2] if len(p.args) > 2 else p.args, p.returncode) for p in self.procs if p.poll() is not None]
+        if dead:
+            raise GraphBackendError(f"graph processes exited: {dead}")
+
+    def __exit__(self, *exc) -> None:
+        from stance_controller.graph import stop_processes
+
+        stop_processes(self.procs, grace=5.0)
+        self.procs = []
+
+
+def parallel_namespaces(n: int, prefix: str = NS_PREFIX) -> list[str]:
+    """The namespaces LocalGraphs(n) uses (for graphs you started yourself the same way)."""
+    return [f"{prefix}{i}" for i in range(n)]

@@ -1,0 +1,105 @@
+"""The optimizer's graph backend: episodes through parameter services, Trigger services and the
+status topic, several graphs in parallel under their own namespaces, equal to direct mode."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.ros
+
+rclpy = pytest.importorskip("rclpy")
+
+import ros_util as gc  # noqa: E402
+
+DURATION = 0.3   # s of sim time per episode: short, whatever the outcome
+
+
+@pytest.fixture(scope="module")
+def model():
+    return gc.model()
+
+
+def _rows(model, factors):
+    """Episode rows of the shipped preset with its gains scaled by each factor (B = len(factors))."""
+    from stance_controller.episode import EpisodeConfig
+    from stance_optimizer.kernels import pack_episode_header, pack_episode_rows
+    from stance_sim.preset import default_preset_path
+
+    spec, p = gc.episode_spec(model, default_preset_path())
+    rows = np.repeat(pack_episode_rows(spec), len(factors), axis=0)
+    rows[:, 154:294] *= np.repeat(np.asarray(factors, float), 140).reshape(len(factors), 140)
+    header = pack_episode_header(EpisodeConfig(duration=DURATION, tau_fb=p.tau_fb, tau_trans=p.tau_trans))
+    return header, rows
+
+
+def test_two_namespaced_graphs_match_direct_mode_bit_for_bit(ros_domain, model):
+    from stance_optimizer.evaluators import DirectBackend
+    from stance_optimizer.gain_design import gain_cost
+    from stance_optimizer.graph_backend import GraphBackend, LocalGraphs
+    from stance_optimizer.kernels import unpack_episode_results
+
+    header, rows = _rows(model, [1.0, 0.02, 3.0, 1.0])
+    ref = unpack_episode_results(*DirectBackend(nthread=1).run("episode", header, rows))
+    with LocalGraphs(2) as graphs, GraphBackend(graphs.namespaces, model) as backend:
+        res = unpack_episode_results(*backend.run("episode", header, rows))
+        used = {o.namespace for o in backend.last_outcomes}
+        topics = {t for t, _ in backend.episodes.node.get_topic_names_and_types()}
+        graphs.check()
+    assert used == {"/stance_graph_0", "/stance_graph_1"}   # both graphs ran episodes at once
+    assert "/stance/muscle_states" not in topics and "/clock" not in topics, sorted(topics)
+    assert {"/stance_graph_0/clock", "/stance_graph_1/stance/excitation"} <= topics
+    assert res.fail_reason == ref.fail_reason
+    assert len(set(ref.fail_reason)) > 1           # the candidates differ in outcome
+    np.testing.assert_array_equal(res.t_fail, ref.t_fail)
+    np.testing.assert_array_equal(res.j_fail, ref.j_fail)
+    np.testing.assert_array_equal(res.j_stability, ref.j_stability)
+    np.testing.assert_array_equal(gain_cost(res.j_fail, res.j_stability), gain_cost(ref.j_fail, ref.j_stability))
+    np.testing.assert_array_equal(res.final_posture, ref.final_posture)
+
+
+def test_pd_controller_keeps_the_contract_and_refusals_name_the_parameter(ros_domain, model):
+    """A controller that knows nothing of the stance core (the PD node) is optimised the same way:
+    its own parameters through SetParameters, the same job gives the same outcome on either graph,
+    another gain another outcome, and a bad value is refused with its name."""
+    from stance_optimizer.graph_backend import GraphBackendError, GraphEpisodes, Job, LocalGraphs
+
+    plant = {"preset": "default", "duration": DURATION, "stop_on_failure": True}
+    jobs = [Job(plant, {"kp": kp, "kd": 0.5, "u_base": 0.1}) for kp in (2.0, 2.0, 40.0)]
+    with LocalGraphs(2, controller="pd") as graphs, \
+            GraphEpisodes(graphs.namespaces, controller="stance_pd_controller") as episodes:
+        episodes.wait_ready()
+        out = episodes.run(jobs)
+        with pytest.raises(GraphBackendError, match="u_base"):
+            episodes.run([Job(plant, {"u_base": 2.0})])
+    assert {o.namespace for o in out[:2]} == {"/stance_graph_0", "/stance_graph_1"}
+    assert (out[0].reason, out[0].t_fail, out[0].j_stability) == (out[1].reason, out[1].t_fail, out[1].j_stability)
+    np.testing.assert_array_equal(out[0].q, out[1].q)
+    assert (out[2].t_fail, out[2].j_stability) != (out[0].t_fail, out[0].j_stability)
+
+
+def test_stance_optimize_gains_backend_graph_gives_direct_modes_J(tmp_path, ros_domain, model):
+    """`stance-optimize gains --backend graph`: the same generations, candidate for candidate and
+    J for J (bit for bit), as direct mode."""
+    from stance_optimizer import checkpoint, cli
+    from stance_optimizer.uff_search import UffCandidate, save_candidates
+    from stance_sim.preset import default_preset_path, load_preset
+
+    p = load_preset(default_preset_path(), pair_names=list(model.pair_names))
+    u = p.u_ff_array(list(model.pair_names))[model.pair_index]
+    cand = UffCandidate(100.0, 10.0, True, 60.0, "", u, p.posture_array("objective"))
+    hist = {}
+    for backend in ("direct", "graph"):
+        run = tmp_path / backend
+        save_candidates(run, [cand])
+        argv = ["gains", "--out", str(run), "--backend", backend, "--graphs", "2", "--popsize", "4",
+                "--max-iter", "2", "--duration", "0.2", "--validate", "0", "--quiet",
+                "--targets", repr(cand.norm_sum_squares), "--preset-dir", str(tmp_path / f"presets_{backend}")]
+        assert cli.main(argv) == 0
+        (ck,) = run.glob("gains_*.pkl")
+        hist[backend] = checkpoint.load(ck)["history"]
+    assert len(hist["graph"]) == len(hist["direct"]) == 2
+    assert len(set(np.concatenate([h.j for h in hist["direct"]]).tolist())) > 1   # the candidates differ
+    for g, d in zip(hist["graph"], hist["direct"]):
+        np.testing.assert_array_equal(g.x, d.x)
+        np.testing.assert_array_equal(g.j, d.j)
+        np.testing.assert_array_equal(g.info["t_fail"], d.info["t_fail"])
