@@ -13,6 +13,7 @@ setup(
     ],
     include_package_data=True,
     install_requires=["setuptools"],
+    extras_require={"dask": ["distributed>=2024.1"]},   # --backend dask (optional)
     zip_safe=True,
     maintainer="stance developers",
     description="Variable design for the stance controller: objective posture, u_ff search and CMA-ES gain design, with episode workers over ROS 2 services.",

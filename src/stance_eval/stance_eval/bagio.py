@@ -8,14 +8,17 @@ z up; joints in rad with OpenSim signs).
 from __future__ import annotations
 
 import pathlib
+import zipfile
 from dataclasses import dataclass, field
 
 import numpy as np
 import yaml
-from rosbags.highlevel import AnyReader
+from rosbags.highlevel import AnyReader, AnyReaderError
+from rosbags.rosbag2 import ReaderError
 
 from stance_sim import contract as _C
 
+from .bagrecover import BagRecoveryError, Recovery, scan_storage, storage_files
 from .bagwriter import BagWriter, typestore
 
 
@@ -47,6 +50,7 @@ class StanceRecording:
     status: list[dict] = field(default_factory=list)  # {t, level, message, values}
     counts: dict[str, int] = field(default_factory=dict)
     types: dict[str, str] = field(default_factory=dict)
+    recovered: str | None = None         # set when the bag was not intact: what was recovered
 
     def require(self, name: str) -> Stream:
         s = getattr(self, name)
@@ -80,62 +84,160 @@ def _stamp(h) -> float:
     return h.stamp.sec + 1e-9 * h.stamp.nanosec
 
 
+def _is_bag_dir(p: pathlib.Path) -> bool:
+    """A rosbag2 directory: metadata.yaml, or (a bag never closed) storage files only."""
+    return p.is_dir() and ((p / "metadata.yaml").exists() or bool(storage_files(p)))
+
+
 def find_bag(path: str | pathlib.Path) -> pathlib.Path:
-    """The bag directory at ``path`` or the single bag directly inside it (a run directory)."""
+    """The bag at ``path`` (a bag directory, a bare .mcap/.db3 file, or a bag never closed: a
+    directory with its storage file but no metadata.yaml) or the single bag directly inside it
+    (a run directory)."""
     p = pathlib.Path(path)
-    if (p / "metadata.yaml").exists():
+    if p.is_file() and p.suffix in (".mcap", ".db3"):
+        return p
+    if not p.exists():
+        raise BagFormatError(f"{p}: no such file or directory")
+    if _is_bag_dir(p):
         return p
     if p.is_dir():
-        bags = sorted(d for d in p.iterdir() if (d / "metadata.yaml").exists())
+        bags = sorted(d for d in p.iterdir() if _is_bag_dir(d))
         if len(bags) == 1:
             return bags[0]
         if len(bags) > 1:
             raise BagFormatError(f"{p}: holds several bags ({', '.join(b.name for b in bags)}); name one")
-    raise BagFormatError(f"{p}: not a rosbag2 directory (no metadata.yaml) and no bag inside it")
+    raise BagFormatError(f"{p}: not a rosbag2 bag (no metadata.yaml, .mcap or .db3) and no bag inside it")
 
 
 def read_metadata(bag: str | pathlib.Path) -> dict:
-    """The parsed rosbag2_bagfile_information of a bag's metadata.yaml."""
-    with open(pathlib.Path(bag) / "metadata.yaml", encoding="utf-8") as f:
-        return yaml.safe_load(f)["rosbag2_bagfile_information"]
+    """The parsed rosbag2_bagfile_information of a bag's metadata.yaml (BagFormatError naming
+    the file when it cannot be parsed)."""
+    path = pathlib.Path(bag) / "metadata.yaml"
+    try:
+        with open(path, encoding="utf-8") as f:
+            return yaml.safe_load(f)["rosbag2_bagfile_information"]
+    except (OSError, UnicodeDecodeError, yaml.YAMLError, KeyError, TypeError) as exc:
+        raise BagFormatError(f"{path}: not a rosbag2 metadata file ({type(exc).__name__}: {exc})") from exc
+
+
+class BagSource:
+    """Messages of one bag in bag-timestamp order, whether it was closed properly or not.
+
+    A closed, intact bag is read through its index with rosbags; a bag that rosbags refuses
+    (never closed, cut short, index damaged) is scanned with stance_eval.bagrecover up to its
+    last complete chunk, and ``recovered`` then says how much that was (one line, for a
+    warning). ``messages(topics)`` yields (topic, msgtype, bag timestamp ns, CDR bytes).
+    """
+
+    def __init__(self, path: str | pathlib.Path) -> None:
+        self.path = find_bag(path)
+        self.recovered: str | None = None
+        self.topics: dict[str, str] = {}
+        self._reader = None
+        self._scans: list[Recovery] = []
+        self._ts = typestore()
+        self._open()
+
+    def _open(self) -> None:
+        if self.path.is_dir() and (self.path / "metadata.yaml").exists():
+            read_metadata(self.path)   # a garbage metadata.yaml is an error of its own
+            try:
+                reader = AnyReader([self.path], default_typestore=self._ts)
+                reader.open()
+                self._reader = reader
+                self.topics = {c.topic: c.msgtype for c in reader.connections}
+                return
+            except Exception as exc:   # rosbags' Reader/Storage errors: fall back to a scan
+                why = f"{type(exc).__name__}: {exc}"
+        else:
+            why = "the bag was never closed (no metadata.yaml)"
+        files = [self.path] if self.path.is_file() else storage_files(self.path)
+        if not files:
+            raise BagFormatError(f"{self.path}: no storage file (.mcap or .db3) in the bag ({why})")
+        try:
+            self._scans = [scan_storage(f) for f in files]
+        except BagRecoveryError as exc:
+            raise BagFormatError(f"{exc} [{why}]") from exc
+        for r in self._scans:
+            self.topics.update(r.topics)
+        self.recovered = f"{why}; " + "; ".join(r.summary() for r in self._scans)
+
+    def messages(self, topics: set[str] | None = None):
+        if self._reader is not None:
+            conns = [c for c in self._reader.connections if topics is None or c.topic in topics]
+            for conn, ts, raw in self._reader.messages(connections=conns):
+                yield conn.topic, conn.msgtype, ts, raw
+            return
+        for r in self._scans:
+            for m in r.messages:
+                if topics is None or m[0] in topics:
+                    yield m
+
+    def deserialize(self, raw: bytes, msgtype: str):
+        try:
+            return self._ts.deserialize_cdr(raw, msgtype)
+        except Exception as exc:
+            raise BagFormatError(f"{self.path}: a {msgtype} message cannot be deserialized "
+                                 f"({type(exc).__name__}: {exc})") from exc
+
+    def close(self) -> None:
+        if self._reader is not None:
+            self._reader.close()
+            self._reader = None
+
+    def __enter__(self) -> "BagSource":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
 
 def read_bag(path: str | pathlib.Path, topics: list[str] | None = None) -> StanceRecording:
     """Read the evaluation topics of a bag (MCAP or sqlite3) into a StanceRecording."""
-    bag = find_bag(path)
-    rec = StanceRecording(source=str(bag))
-    want = set(TOPIC_OF.values()) if topics is None else set(topics)
+    with BagSource(path) as src:
+        rec = StanceRecording(source=str(src.path), recovered=src.recovered)
+        try:
+            _collect(src, rec, set(TOPIC_OF.values()) if topics is None else set(topics))
+        except BagFormatError:
+            raise
+        except (ReaderError, AnyReaderError) as exc:
+            raise BagFormatError(f"{src.path}: unreadable ({type(exc).__name__}: {exc})") from exc
+        except (AttributeError, KeyError, TypeError, ValueError) as exc:
+            raise BagFormatError(f"{src.path}: a message does not have the contract's fields "
+                                 f"({type(exc).__name__}: {exc})") from exc
+    return rec
+
+
+def _collect(src: "BagSource", rec: StanceRecording, want: set[str]) -> None:
+    """Append the messages of ``want`` topics to ``rec`` (arrays sorted by header stamp)."""
+    bag = src.path
     acc: dict[str, list] = {k: [] for k in TOPIC_OF}
     names: dict[str, list[str]] = {}
     clock = []
-    with AnyReader([bag], default_typestore=typestore()) as reader:
-        for c in reader.connections:
-            rec.types[c.topic] = c.msgtype
-        conns = [c for c in reader.connections if c.topic in want]
-        for conn, _ts, raw in reader.messages(connections=conns):
-            rec.counts[conn.topic] = rec.counts.get(conn.topic, 0) + 1
-            msg = reader.deserialize(raw, conn.msgtype)
-            topic = conn.topic
-            if topic == "/clock":
-                clock.append(msg.clock.sec + 1e-9 * msg.clock.nanosec)
-            elif topic in ("/stance/com", "/stance/cop"):
-                key = "com" if topic == "/stance/com" else "cop"
-                acc[key].append((_stamp(msg.header), (msg.point.x, msg.point.y, msg.point.z)))
-            elif topic == "/stance/com_velocity":
-                acc["com_velocity"].append((_stamp(msg.header), (msg.vector.x, msg.vector.y, msg.vector.z)))
-            elif topic in ("/joint_states", "/stance/activation"):
-                key = "joints" if topic == "/joint_states" else "activation"
-                if key not in names:
-                    names[key] = list(msg.name)
-                elif list(msg.name) != names[key] and len(msg.name) > 0:
-                    raise BagFormatError(f"{bag}: {topic}: joint/muscle names change between messages")
-                vel = np.asarray(msg.velocity, dtype=float)
-                acc[key].append((_stamp(msg.header), np.asarray(msg.position, dtype=float),
-                                 vel if vel.size == len(msg.position) else None))
-            elif topic == "/stance/status":
-                vals = {kv.key: kv.value for kv in msg.values}
-                t = float(vals["time"]) if "time" in vals else (clock[-1] if clock else float("nan"))
-                rec.status.append({"t": t, "level": _level(msg.level), "message": msg.message, "values": vals})
+    rec.types.update(src.topics)
+    for topic, msgtype, _ts, raw in src.messages(want):
+        rec.counts[topic] = rec.counts.get(topic, 0) + 1
+        msg = src.deserialize(raw, msgtype)
+        if topic == "/clock":
+            clock.append(msg.clock.sec + 1e-9 * msg.clock.nanosec)
+        elif topic in ("/stance/com", "/stance/cop"):
+            key = "com" if topic == "/stance/com" else "cop"
+            acc[key].append((_stamp(msg.header), (msg.point.x, msg.point.y, msg.point.z)))
+        elif topic == "/stance/com_velocity":
+            acc["com_velocity"].append((_stamp(msg.header), (msg.vector.x, msg.vector.y, msg.vector.z)))
+        elif topic in ("/joint_states", "/stance/activation"):
+            key = "joints" if topic == "/joint_states" else "activation"
+            if key not in names:
+                names[key] = list(msg.name)
+            elif list(msg.name) != names[key] and len(msg.name) > 0:
+                raise BagFormatError(f"{bag}: {topic}: joint/muscle names change between messages")
+            vel = np.asarray(msg.velocity, dtype=float)
+            acc[key].append((_stamp(msg.header), np.asarray(msg.position, dtype=float),
+                             vel if vel.size == len(msg.position) else None))
+        elif topic == "/stance/status":
+            vals = {kv.key: kv.value for kv in msg.values}
+            t = float(vals["time"]) if "time" in vals else (clock[-1] if clock else float("nan"))
+            rec.status.append({"t": t, "level": _level(msg.level), "message": msg.message, "values": vals})
     for key in ("com", "cop", "com_velocity"):
         if acc[key]:
             t = np.array([a[0] for a in acc[key]])
@@ -148,7 +250,6 @@ def read_bag(path: str | pathlib.Path, topics: list[str] | None = None) -> Stanc
             ex = np.stack([a[2] for a in acc[key]]) if all(a[2] is not None for a in acc[key]) else None
             setattr(rec, key, _sorted_stream(t, v, names.get(key, []), ex))
     rec.clock = np.asarray(clock, dtype=float) if clock else None
-    return rec
 
 
 def _sorted_stream(t, v, names=None, extra=None) -> Stream:
@@ -164,7 +265,12 @@ def read_npz(path: str | pathlib.Path) -> StanceRecording:
     """Read a direct-mode trajectory (.npz with 't' (T,), 'com', 'cop' (T,[1,]3), 'q' (T,[1,]7),
     'activation' (T,[1,]70), optional 'com_vel', 'joint_names', 'muscle_names'); batch index 0."""
     p = pathlib.Path(path)
-    d = np.load(p, allow_pickle=False)
+    try:
+        d = np.load(p, allow_pickle=False)
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+        raise BagFormatError(f"{p}: not a readable trajectory .npz ({type(exc).__name__}: {exc})") from exc
+    if not hasattr(d, "files"):
+        raise BagFormatError(f"{p}: a single array, not a trajectory .npz archive")
     if "t" not in d:
         raise BagFormatError(f"{p}: missing array 't'")
     t = np.asarray(d["t"], dtype=float)
@@ -202,10 +308,12 @@ def read_recording(path: str | pathlib.Path) -> StanceRecording:
 def write_synthetic_bag(path: str | pathlib.Path, t: np.ndarray, com: np.ndarray, cop: np.ndarray,
                         q: np.ndarray, joint_names: list[str], activation: np.ndarray,
                         muscle_names: list[str], storage: str = "mcap",
-                        fail_time: float | None = None, fail_reason: str = "com_low") -> pathlib.Path:
+                        fail_time: float | None = None, fail_reason: str = "com_low",
+                        flush_every: int = 0) -> pathlib.Path:
     """Write /clock, /stance/com, /stance/com_velocity, /stance/cop, /joint_states,
     /stance/activation and /stance/status (one OK at start, one ERROR at ``fail_time`` if given)
-    for samples t (T,) s; bag timestamps = header stamps."""
+    for samples t (T,) s; bag timestamps = header stamps. ``flush_every`` > 0 ends a chunk every
+    that many samples (as the recorder does every wall second)."""
     ts = typestore()
     T = ts.types
     Header, Time = T["std_msgs/msg/Header"], T["builtin_interfaces/msg/Time"]
@@ -247,4 +355,6 @@ def write_synthetic_bag(path: str | pathlib.Path, t: np.ndarray, com: np.ndarray
                                                              velocity=np.asarray(activation[k], float), effort=np.zeros(0)), topics["/stance/activation"]))
             if fail_time is not None and k > 0 and t[k - 1] < fail_time <= tk:
                 w.write("/stance/status", ns, status(tk, 2, fail_reason))
+            if flush_every > 0 and (k + 1) % flush_every == 0:
+                w.flush(sync=False)
     return out

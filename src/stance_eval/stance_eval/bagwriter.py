@@ -4,9 +4,15 @@ Bags are rosbag2 format version 9 (what ROS 2 Jazzy's rosbag2 writes), storage M
 or sqlite3. Each connection carries the Jazzy message definition and its RIHS01 type hash from
 rosbags' ROS2_JAZZY type store, so ``ros2 bag info`` / ``ros2 bag play`` accept the bag.
 Timestamps are integer nanoseconds of simulated time.
+
+Crash safety: ``flush()`` ends the pending MCAP chunk (or commits the sqlite3 transaction) and
+hands it to the operating system (``fsync``), so a writer killed afterwards (SIGKILL, power loss)
+leaves a file whose complete chunks stance_eval.bagrecover still reads. The recorder flushes
+every wall second. Without ``close()`` there is no metadata.yaml and no MCAP summary/footer.
 """
 from __future__ import annotations
 
+import os
 import pathlib
 import threading
 from typing import Iterable
@@ -91,6 +97,28 @@ class BagWriter:
             self._writer.write(conn, int(stamp_ns), bytes(data))
             self.counts[topic] += 1
             return True
+
+    def flush(self, sync: bool = True) -> None:
+        """Make everything written so far survive a crash of this process (and, with ``sync``,
+        of the machine): close the pending MCAP chunk and flush it to the file, or commit the
+        sqlite3 transaction. No-op once closed."""
+        with self._lock:
+            if self._closed:
+                return
+            st = self._writer.storage
+            if self.storage == "mcap":
+                if st.chunk.bio.tell():
+                    st.close_chunk()
+                st.bio.flush()
+                if sync:
+                    os.fsync(st.bio.fileno())
+            else:
+                st.conn.commit()
+
+    def set_custom_data(self, key: str, value: str) -> None:
+        """A string in metadata.yaml's custom_data (written on close)."""
+        with self._lock:
+            self._writer.set_custom_data(key, value)
 
     def serialize(self, msg: object, msgtype: str) -> bytes:
         """CDR-serialize a rosbags message object (used to write synthetic bags)."""

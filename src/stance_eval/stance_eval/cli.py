@@ -36,11 +36,24 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _one_line(exc: BaseException) -> str:
+    """The error as one line (an OSError names its file)."""
+    if isinstance(exc, OSError) and exc.filename and str(exc.filename) not in str(exc):
+        text = f"{exc.filename}: {exc.strerror or exc}"
+    elif isinstance(exc, OSError) and exc.strerror and exc.filename:
+        text = f"{exc.filename}: {exc.strerror}"
+    else:
+        text = str(exc)
+    return " ".join(text.split())
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(sys.argv[1:] if argv is None else argv)
     window = None if args.whole else tuple(args.window)
     try:
         rec = read_recording(args.path)
+        if rec.recovered:
+            print(f"stance-eval: warning: {rec.recovered}", file=sys.stderr)
         if args.cmd == "metrics":
             from .evaluate import evaluate
             print(dumps(evaluate(rec, window=window, emg_ranges=args.emg_ranges, side=args.side)))
@@ -56,8 +69,8 @@ def main(argv: list[str] | None = None) -> int:
                       file=sys.stderr)
             for f in files.values():
                 print(f)
-    except (BagFormatError, ValueError, FileNotFoundError) as exc:
-        print(f"stance-eval: error: {exc}", file=sys.stderr)
+    except (BagFormatError, ValueError, OSError) as exc:
+        print(f"stance-eval: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     return 0
 

@@ -69,8 +69,14 @@ def load_ranges(path: str | pathlib.Path | None = None) -> dict[str, EmgRange]:
     ranges raise ValueError naming the field.
     """
     path = pathlib.Path(path) if path is not None else DEFAULT_RANGES
-    with open(path, encoding="utf-8") as f:
-        doc = yaml.safe_load(f) or {}
+    try:
+        with open(path, encoding="utf-8") as f:
+            doc = yaml.safe_load(f) or {}
+    except OSError as exc:
+        raise ValueError(f"{path}: cannot read the EMG ranges file ({exc.strerror or exc})") from exc
+    except (UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise ValueError(f"{path}: not a YAML EMG ranges file ({type(exc).__name__}: "
+                         f"{str(exc).splitlines()[0] if str(exc) else ''})") from exc
     entries = doc.get("muscles", doc) if isinstance(doc, dict) else None
     if not isinstance(entries, dict):
         raise ValueError(f"{path}: expected a mapping 'muscles: {{name: {{range: [low, high]}}}}'")
@@ -83,7 +89,10 @@ def load_ranges(path: str | pathlib.Path | None = None) -> dict[str, EmgRange]:
         rng = spec.get("range") if isinstance(spec, dict) else spec
         if not (isinstance(rng, (list, tuple)) and len(rng) == 2):
             raise ValueError(f"{path}: muscles.{name}.range: expected [low, high], got {rng!r}")
-        lo, hi = (None if v is None else float(v) for v in rng)
+        try:
+            lo, hi = (None if v is None else float(v) for v in rng)
+        except (TypeError, ValueError):
+            raise ValueError(f"{path}: muscles.{name}.range: expected numbers, got {rng!r}") from None
         for v in (lo, hi):
             if v is not None and not 0.0 <= v <= 1.0:
                 raise ValueError(f"{path}: muscles.{name}.range: {v} is not a fraction of MVC in [0, 1]")

@@ -6,9 +6,21 @@ reception, ns); messages that arrive before the first /clock are held and stampe
 The sim time of the sampled state is the message's own header.stamp, which stance_eval.bagio
 uses for analysis. The node itself runs on wall time (its timers do not depend on /clock).
 
-QoS: reliable, volatile, keep-last 100 for the per-tick topics, 10 for /stance/status
-(stance_eval.topics.qos_for); the bag's offered-QoS metadata is taken from the publishers seen
-when a topic's first message arrives (so `ros2 bag play` re-offers what the plant offered).
+QoS: reliable, volatile, keep-last ``queue_depth`` (default 10 000) for the per-tick topics, 10
+for /stance/status. The subscription queue is what absorbs a writer that falls behind (a disk
+flush, a busy CPU): the plant does not wait for the recorder, and a queue of 100 (the contract's
+minimum, stance_eval.topics.qos_for) overflowed for three ticks in a 60 s run. The bag's
+offered-QoS metadata is taken from the publishers seen when a topic's first message arrives (so
+`ros2 bag play` re-offers what the plant offered).
+
+Nothing lost unnoticed: every per-tick stream is checked against its stamp grid
+(stance_eval.gaps); samples missing between an episode's first and last one, messages that DDS
+reports lost, and messages dropped without a /clock are counted, logged as they happen, written
+into metadata.yaml (custom_data ``stance_record.missing``) and reported at the end.
+
+Crash safety: the bag is flushed (MCAP chunk ended and fsync'ed, or sqlite3 committed) every
+wall second, so a recorder killed with SIGKILL at sim time T leaves everything up to about one
+wall second before T readable by stance-eval / stance-replay (stance_eval.bagrecover).
 
 SIGINT / SIGTERM (and the optional sim-time duration limit) stop spinning — after a signal the
 messages still queued are written until the topics are quiet for 0.5 s (at most 2 s; a second signal skips
@@ -16,7 +28,8 @@ that) — and close the bag, so
 metadata.yaml and the storage index are always written.
 
 Usage: stance-record [-o DIR] [--storage mcap|sqlite3] [--topics T ...] [--duration S]
-       (or ROS parameters output, storage, topics, duration, discover)
+                    [--queue-depth N] [--flush-period S]
+       (or ROS parameters output, storage, topics, duration, discover, queue_depth, flush_period)
 """
 from __future__ import annotations
 
@@ -37,9 +50,18 @@ from stance_sim import contract as _C
 from stance_sim.contract import STORAGES, check_choice
 
 from .bagwriter import BagWriter, make_qos
+from .gaps import GapCounter, cdr_stamp_ns
 from .topics import CONTRACT_TOPICS, qos_for, ros_type_to_rclpy
 
 _PENDING_MAX = 100_000
+#: Subscription depth of the per-tick topics: 10 000 ticks are 10 s of sim time, far more than
+#: the plant's 80-tick run-ahead plus any writer stall seen (and than the plant's 1000-deep
+#: publishers, which then bound what a stalled recorder can still receive).
+QUEUE_DEPTH = 10_000
+#: Wall seconds between bag flushes (crash safety).
+FLUSH_PERIOD = 1.0
+#: Topics without a header stamp (not checked against the tick grid).
+_UNSTAMPED = frozenset({"/stance/status"})
 #: Display-only topics that discovery leaves out (RViz markers are derived from the recorded
 #: streams; `stance-render` redraws them from the bag). Name them in ``topics`` to record them.
 NOT_DISCOVERED = frozenset({_C.absolute(_C.TOPIC_MARKERS)})
@@ -54,9 +76,12 @@ def clock_ns_from_cdr(data: bytes) -> int:
     return sec * 1_000_000_000 + nsec
 
 
-def _qos_profile(topic: str) -> QoSProfile:
+def _qos_profile(topic: str, depth: int | None = None) -> QoSProfile:
+    """Reliable, volatile, keep-last QoS of ``topic``: ``depth`` for the per-tick topics
+    (None: the contract's recording depth), the contract's depth for /stance/status."""
     spec = qos_for(topic)
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=spec.depth,
+    depth = spec.depth if depth is None or topic in _UNSTAMPED else max(int(depth), spec.depth)
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
                       reliability=ReliabilityPolicy.RELIABLE if spec.reliability == "reliable"
                       else ReliabilityPolicy.BEST_EFFORT, durability=DurabilityPolicy.VOLATILE)
 
@@ -66,7 +91,9 @@ class RecorderNode(Node):
 
     def __init__(self, output: str | None = None, storage: str | None = None,
                  topics: list[str] | None = None, duration: float | None = None,
-                 discover: bool | None = None, **kwargs) -> None:
+                 discover: bool | None = None, queue_depth: int | None = None,
+                 flush_period: float | None = None, stall: tuple[float, float] | None = None,
+                 **kwargs) -> None:
         super().__init__("stance_recorder", **kwargs)
         stamp = datetime.datetime.now().strftime("%Y%m%d_%H%M%S")
         self.declare_parameter("output", output or f"stance_bag_{stamp}")
@@ -74,12 +101,22 @@ class RecorderNode(Node):
         self.declare_parameter("topics", topics or list(CONTRACT_TOPICS))
         self.declare_parameter("duration", float(duration or 0.0))
         self.declare_parameter("discover", True if discover is None else bool(discover))
+        self.declare_parameter("queue_depth", int(QUEUE_DEPTH if queue_depth is None else queue_depth))
+        self.declare_parameter("flush_period", float(FLUSH_PERIOD if flush_period is None else flush_period))
         gp = self.get_parameter
         v = self.check_parameters({})   # ValueError naming the parameter
         self.output = v["output"]
         self.duration = v["duration"]
         self.discover = v["discover"]
+        self.queue_depth = v["queue_depth"]
+        self.flush_period = v["flush_period"]
         self.writer = BagWriter(self.output, v["storage"])
+        self.gaps = GapCounter()
+        self.lost_dds: dict[str, int] = {}       # reported by the middleware (message_lost events)
+        self.dropped_unclocked = 0               # arrived before any /clock, beyond _PENDING_MAX
+        self._reported_missing = 0
+        self._last_flush = time.monotonic()
+        self._stall = stall                      # fault injection: (sim time s, wall s)
         self.latest_clock_ns: int | None = None
         self.first_clock_ns: int | None = None
         self.done = threading.Event()
@@ -90,16 +127,18 @@ class RecorderNode(Node):
         for t in gp("topics").value:
             self._subscribe(t, CONTRACT_TOPICS.get(t))
         self._timer = self.create_timer(1.0, self._discover) if self.discover else None
+        self._flush_timer = self.create_timer(self.flush_period, self._periodic_flush) \
+            if self.flush_period > 0 else None
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.get_logger().info(f"recording {len(self._subs)} topics to {self.output} ({self.writer.storage})")
 
     # -- parameters ---------------------------------------------------------------------------
     #: Fixed once the bag is open: changing them would need a new bag.
-    FIXED_WHILE_RECORDING = ("output", "storage", "topics")
+    FIXED_WHILE_RECORDING = ("output", "storage", "topics", "queue_depth", "flush_period")
 
     def check_parameters(self, changes: dict) -> dict:
         """Current values with ``changes`` applied, validated; ValueError names the parameter."""
-        names = ("output", "storage", "topics", "duration", "discover")
+        names = ("output", "storage", "topics", "duration", "discover", "queue_depth", "flush_period")
         v = {n: changes[n] if n in changes else self.get_parameter(n).value for n in names}
         if not isinstance(v["output"], str) or not v["output"]:
             raise ValueError(f"output: must be a non-empty directory path, got {v['output']!r}")
@@ -113,7 +152,14 @@ class RecorderNode(Node):
             raise ValueError(f"duration: must be >= 0 s of sim time (0 = no limit), got {dur!r}")
         if not isinstance(v["discover"], bool):
             raise ValueError(f"discover: must be a bool, got {v['discover']!r}")
+        qd = v["queue_depth"]
+        if isinstance(qd, bool) or not isinstance(qd, int) or qd < 1:
+            raise ValueError(f"queue_depth: must be an integer >= 1 (messages per topic), got {qd!r}")
+        fp = v["flush_period"]
+        if isinstance(fp, bool) or not isinstance(fp, (int, float)) or not math.isfinite(fp) or fp < 0:
+            raise ValueError(f"flush_period: must be >= 0 wall s (0 = only on close), got {fp!r}")
         v["duration"] = float(dur)
+        v["flush_period"] = float(fp)
         v["topics"] = list(topics)
         return v
 
@@ -158,7 +204,19 @@ class RecorderNode(Node):
             def cb(data: bytes, topic=topic) -> None:
                 self._on_message(topic, data)
         self._types[topic] = msgtype
-        self._subs[topic] = self.create_subscription(cls, topic, cb, _qos_profile(topic), raw=True)
+        self._subs[topic] = self.create_subscription(cls, topic, cb, _qos_profile(topic, self.queue_depth),
+                                                     raw=True, event_callbacks=self._events(topic))
+
+    def _events(self, topic: str):
+        """message_lost events of the middleware, counted per topic (where the RMW offers them)."""
+        from rclpy.event_handler import SubscriptionEventCallbacks
+
+        def lost(info, topic=topic) -> None:
+            n = int(getattr(info, "total_count_change", 0))
+            if n:
+                self.lost_dds[topic] = self.lost_dds.get(topic, 0) + n
+                self.get_logger().warn(f"{topic}: the middleware reports {n} messages lost")
+        return SubscriptionEventCallbacks(message_lost=lost)
 
     def _discover(self) -> None:
         for name, types in self.get_topic_names_and_types():
@@ -190,6 +248,10 @@ class RecorderNode(Node):
         with self._lock:
             if self.done.is_set():
                 return
+            if self._stall is not None and ns >= self._stall[0] * 1e9:
+                self.get_logger().warn(f"fault injection: writer blocked for {self._stall[1]} wall s")
+                time.sleep(self._stall[1])
+                self._stall = None
             self.latest_clock_ns = ns
             if self.first_clock_ns is None:
                 self.first_clock_ns = ns
@@ -209,12 +271,52 @@ class RecorderNode(Node):
             if self.latest_clock_ns is None:
                 if len(self._pending) < _PENDING_MAX:
                     self._pending.append((topic, bytes(data)))
+                else:
+                    self.dropped_unclocked += 1
                 return
             self._write(topic, self.latest_clock_ns, data)
 
     def _write(self, topic: str, ns: int, data: bytes) -> None:
         self._register(topic)
-        self.writer.write(topic, ns, data)
+        if self.writer.write(topic, ns, data) and topic not in _UNSTAMPED:
+            stamp = cdr_stamp_ns(data)
+            if stamp is not None:
+                self.gaps.add(topic, stamp)
+        if self.flush_period > 0 and time.monotonic() - self._last_flush >= self.flush_period:
+            self._flush()
+
+    def _flush(self) -> None:
+        """Make the bag crash-safe up to now; log newly found gaps."""
+        self.writer.flush()
+        self._last_flush = time.monotonic()
+        missing = self.gaps.total_missing()
+        if missing > self._reported_missing:
+            worst = sorted(((n, t) for t, n in self.gaps.missing().items() if n), reverse=True)[:3]
+            self.get_logger().warn(f"{missing - self._reported_missing} more samples missing from the tick "
+                                   f"grid (worst: {', '.join(f'{t} {n}' for n, t in worst)})")
+            self._reported_missing = missing
+
+    def _periodic_flush(self) -> None:
+        with self._lock:
+            if not self.done.is_set() and time.monotonic() - self._last_flush >= 0.5 * self.flush_period:
+                self._flush()
+
+    def missing(self) -> dict[str, int]:
+        """Messages lost per topic: holes in the stamp grid, or the middleware's count if larger."""
+        out = self.gaps.missing()
+        for t, n in self.lost_dds.items():
+            out[t] = max(out.get(t, 0), n)
+        if self.dropped_unclocked:
+            out["(before the first /clock)"] = self.dropped_unclocked
+        return out
+
+    def loss_report(self) -> str:
+        """One line: how many messages were lost, per topic."""
+        miss = {t: n for t, n in self.missing().items() if n}
+        if not miss:
+            return "no messages lost (every per-tick stream complete between its first and last stamp)"
+        return (f"{sum(miss.values())} messages lost: "
+                + ", ".join(f"{t} {n}" for t, n in sorted(miss.items())))
 
     def close(self) -> dict[str, int]:
         """Stop recording and close the bag; returns the message count per topic."""
@@ -222,7 +324,11 @@ class RecorderNode(Node):
             self.done.set()
             if self._pending:
                 self.get_logger().warn(f"{len(self._pending)} messages arrived without any /clock; not written")
+                self.dropped_unclocked += len(self._pending)
                 self._pending.clear()
+            if not self.writer.closed:
+                import json
+                self.writer.set_custom_data("stance_record.missing", json.dumps(self.missing(), sort_keys=True))
             self.writer.close()
         return dict(self.writer.counts)
 
@@ -250,6 +356,11 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
     p.add_argument("--topics", nargs="+", help="topics to record (default: the contract topics)")
     p.add_argument("--duration", type=float, help="stop after this many seconds of sim time")
     p.add_argument("--no-discover", action="store_true", help="do not add new /stance/* topics")
+    p.add_argument("--queue-depth", type=int, help=f"subscription depth of the per-tick topics (default {QUEUE_DEPTH})")
+    p.add_argument("--flush-period", type=float,
+                   help=f"wall s between crash-safe flushes of the bag (default {FLUSH_PERIOD:g}; 0 = on close only)")
+    p.add_argument("--fault-stall", type=float, nargs=2, metavar=("T", "S"),
+                   help="fault injection for tests: at sim time T s, block the writer for S wall s")
     return p.parse_known_args(argv)
 
 
@@ -271,11 +382,15 @@ def main(argv: list[str] | None = None) -> int:
     def finish(node) -> None:
         counts = node.close()
         node.get_logger().info(f"bag closed: {node.output} ({sum(counts.values())} messages)")
-        print(f"stance-record: wrote {sum(counts.values())} messages to {node.output}", flush=True)
+        loss = node.loss_report()
+        (node.get_logger().info if loss.startswith("no ") else node.get_logger().warn)(loss)
+        print(f"stance-record: wrote {sum(counts.values())} messages to {node.output}; {loss}", flush=True)
 
     return run_main(lambda: RecorderNode(output=args.output, storage=args.storage, topics=args.topics,
                                          duration=args.duration,
-                                         discover=False if args.no_discover else None),
+                                         discover=False if args.no_discover else None,
+                                         queue_depth=args.queue_depth, flush_period=args.flush_period,
+                                         stall=tuple(args.fault_stall) if args.fault_stall else None),
                     ["stance-record", *ros_args], executor="single", body=body,
                     on_signal=on_signal, finish=finish)
 

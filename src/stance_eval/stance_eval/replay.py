@@ -14,10 +14,8 @@ import time
 
 import rclpy
 from rclpy.node import Node
-from rosbags.highlevel import AnyReader
 
-from .bagio import find_bag
-from .bagwriter import typestore
+from .bagio import BagSource
 from .recorder_node import _qos_profile
 from .topics import ros_type_to_rclpy
 
@@ -29,24 +27,28 @@ def _clock_cdr(ns: int) -> bytes:
 
 
 def replay(node: Node, bag, rate: float = 1.0, topics: list[str] | None = None,
-           loop: bool = False, should_stop=lambda: False, discovery_wait: float = 0.5) -> int:
+           loop: bool = False, should_stop=lambda: False, discovery_wait: float = 0.5,
+           warn=lambda text: print(text, file=sys.stderr, flush=True)) -> int:
     """Publish the bag's messages from ``node``; returns the number published.
 
+    A bag that was never closed or was cut short is replayed up to its last complete chunk,
+    after ``warn`` was given one line saying how much was recovered.
     ``discovery_wait`` (wall s) passes between creating the publishers and the first message."""
     if rate < 0:
         raise ValueError(f"rate: must be >= 0 (0 = as fast as possible), got {rate}")
-    path = find_bag(bag)
     n = 0
     pubs: dict[str, object] = {}
-    with AnyReader([path], default_typestore=typestore()) as reader:
-        conns = [c for c in reader.connections if topics is None or c.topic in topics or c.topic == "/clock"]
+    with BagSource(bag) as src:
+        if src.recovered:
+            warn(f"stance-replay: warning: {src.recovered}")
+        want = None if topics is None else set(topics) | {"/clock"}
         if topics is not None:
-            missing = sorted(set(topics) - {c.topic for c in reader.connections})
+            missing = sorted(set(topics) - set(src.topics))
             if missing:
                 raise ValueError(f"topics: not in the bag: {', '.join(missing)}")
-        for c in conns:
-            if c.topic not in pubs:
-                pubs[c.topic] = node.create_publisher(ros_type_to_rclpy(c.msgtype), c.topic, _qos_profile(c.topic))
+        for topic, msgtype in src.topics.items():
+            if want is None or topic in want:
+                pubs[topic] = node.create_publisher(ros_type_to_rclpy(msgtype), topic, _qos_profile(topic))
         has_clock = "/clock" in pubs
         if not has_clock:
             from rosgraph_msgs.msg import Clock
@@ -56,7 +58,7 @@ def replay(node: Node, bag, rate: float = 1.0, topics: list[str] | None = None,
             t0_bag = None
             t0_wall = time.monotonic()
             last_clock = None
-            for conn, ts, raw in reader.messages(connections=conns):
+            for topic, _msgtype, ts, raw in src.messages(want):
                 if should_stop():
                     return n
                 if t0_bag is None:
@@ -68,7 +70,7 @@ def replay(node: Node, bag, rate: float = 1.0, topics: list[str] | None = None,
                 if not has_clock and ts != last_clock:
                     pubs["/clock"].publish(_clock_cdr(ts))
                     last_clock = ts
-                pubs[conn.topic].publish(bytes(raw))
+                pubs[topic].publish(bytes(raw))
                 n += 1
             if not loop:
                 return n

@@ -119,6 +119,8 @@ def render_markdown(res: dict, figures: list[str], paper_uff: float = 2.07) -> s
     L = [f"# Stance evaluation: `{res['source']}`", ""]
     st = res["status"]
     L.append(f"- Recording: {res['time_span_s'][0]:.3f}–{res['time_span_s'][1]:.3f} s sim time, {res['n_samples']} CoM samples.")
+    if res.get("recovered"):
+        L.append(f"- **Incomplete bag, read up to its last complete chunk:** {res['recovered']}.")
     L.append("- Episode: " + (f"**failed** at {st['fail_time_s']:.3f} s ({st['fail_reason']})." if st["failed"] else "no failure reported."))
     win = s["window"]
     fb = res.get("window_fallback")
@@ -218,6 +220,8 @@ def write_report(rec: StanceRecording, out: str | pathlib.Path, window=metrics.D
         res = evaluate(rec, window=None, emg_ranges=emg_ranges, side=side)
         res["window_fallback"] = {"requested_s": [float(window[0]), float(window[1])],
                                   "used": "whole recording", "reason": str(exc)}
+    if rec.recovered:
+        res["recovered"] = rec.recovered
     figs = _figures(rec, res, out)
     (out / "metrics.json").write_text(dumps(res) + "\n")
     (out / "report.md").write_text(render_markdown(res, figs, paper_uff))

@@ -1,7 +1,9 @@
 """``stance-optimize posture|uff|gains|all|joint``: the variable-design pipeline from the command line.
 
 --workers N starts N local episode-worker processes and spreads episodes over every worker on
-the ROS domain (0 = direct mode in this process). --resume continues from the run folder's
+the ROS domain (0 = direct mode in this process). --backend dask --scheduler ADDRESS sends the
+episodes to dask.distributed workers instead (optional extra; for batch-scheduled clusters where
+DDS discovery does not reach). --resume continues from the run folder's
 checkpoints. Defaults are the paper's values.
 """
 from __future__ import annotations
@@ -29,9 +31,13 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--seed", type=int, default=1, help="CMA-ES seed (positive)")
     ap.add_argument("--workers", type=int, default=0, help="local worker processes (0 = direct mode)")
     ap.add_argument("--worker-timeout", type=float, default=600.0, help="s before a silent request is re-sent")
-    ap.add_argument("--backend", choices=("auto", "direct", "ros", "graph"), default="auto",
-                    help="where episodes run: auto = ros with --workers > 0, else direct; graph = live "
-                         "node graphs driven through parameter and Trigger services (--graphs N)")
+    ap.add_argument("--backend", choices=("auto", "direct", "ros", "dask", "graph"), default="auto",
+                    help="where episodes run: auto = ros with --workers > 0, else direct; dask = "
+                         "dask.distributed workers at --scheduler (optional extra); graph = live node "
+                         "graphs driven through parameter and Trigger services (--graphs N)")
+    ap.add_argument("--scheduler", default=None,
+                    help="dask scheduler address (tcp://HOST:8786); without it --backend dask starts a "
+                         "local cluster of max(--workers, 1) worker processes")
     ap.add_argument("--graphs", type=int, default=2,
                     help="--backend graph: local graphs (plant + controller processes, one namespace each)")
     ap.add_argument("--graph-controller", default="neural",
@@ -104,6 +110,19 @@ def _joint_arguments(ap: argparse.ArgumentParser) -> None:
 def _backend(args: argparse.Namespace):
     from .evaluators import DirectBackend, PoolBackend
     kind = args.backend if args.backend != "auto" else ("ros" if args.workers > 0 else "direct")
+    if args.scheduler and kind != "dask":
+        raise SystemExit("stance-optimize: --scheduler is for --backend dask")
+    if kind == "dask":
+        from .dask_backend import DaskBackend
+        try:
+            backend = DaskBackend(args.scheduler, model_path=args.model, nthread=args.nthread or 1,
+                                  local_workers=max(args.workers, 1))
+        except RuntimeError as exc:
+            raise SystemExit(f"stance-optimize: {exc}") from None
+        with backend:
+            backend.wait_for_workers(1, timeout=120)
+            yield backend
+        return
     if kind == "graph":
         from .graph_backend import GraphBackend, LocalGraphs
         from stance_sim.model import load_model
@@ -119,10 +138,11 @@ def _backend(args: argparse.Namespace):
     if kind == "direct":
         yield DirectBackend(model_path=args.model, nthread=args.nthread)
         return
+    # ros: --workers local processes (0: only workers started elsewhere on the ROS domain)
     from .pool import LocalWorkers, WorkerPool
-    with LocalWorkers(args.workers, kernels="episode", nthread=args.nthread or 1, model_path=args.model), \
+    with LocalWorkers(max(args.workers, 0), kernels="episode", nthread=args.nthread or 1, model_path=args.model), \
             WorkerPool(timeout=args.worker_timeout) as pool:
-        pool.wait_for_workers(args.workers, timeout=120)
+        pool.wait_for_workers(max(args.workers, 1), timeout=120)
         yield PoolBackend(pool)
 
 
