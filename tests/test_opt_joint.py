@@ -82,10 +82,28 @@ def test_cost_adds_effort_or_anchor():
         JD.Stage(0.0, 3, 0.1)
 
 
+def test_emg_term_counts_only_known_bounds():
+    preset, model = _seed_and_model()
+    ranges = {"soleus": (None, 0.05), "tibialis_anterior": (0.02, 0.1), "erector_spinae": (None, None)}
+    prob = JD.JointProblem.from_preset(preset, model, emg_ranges=ranges)
+    names = list(model.muscle_names)
+    assert [names[i] for i in prob.emg_index] == ["soleus_r", "tib_ant_r"]
+    act = np.full((3, 70), 0.03)
+    act[1, names.index("soleus_r")] = 0.15                # 0.10 above the upper bound
+    act[2, names.index("tib_ant_r")] = 0.0                # 0.02 below the lower bound
+    act[2, names.index("ercspn_r")] = 0.9                 # no bound: not counted
+    np.testing.assert_allclose(prob.emg_sq_deviation(act), [0.0, 0.01, 0.0004])
+    s = JD.JointSettings(w_emg=100.0)
+    j = JD.joint_cost(np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), s, prob.emg_sq_deviation(act))
+    np.testing.assert_allclose(j, [0.0, 1.0, 0.04])
+
+
 def test_pareto_front():
     a = np.array([1.0, 2.0, 3.0, 1.5, 2.5, 0.5])
     b = np.array([5.0, 2.0, 1.0, 4.0, 3.0, 9.0])
     assert JD.pareto_front(a, b).tolist() == [5, 0, 3, 1, 2]  # 4 is dominated by 1
+    # a held Σc² equal up to rounding: only the lowest J_stability is on the front
+    assert JD.pareto_front([2.07, 2.07 + 1e-13, 2.07 - 1e-13], [0.3, 0.2, 0.4]).tolist() == [1]
 
 
 def test_emg_ranges_loader(tmp_path):

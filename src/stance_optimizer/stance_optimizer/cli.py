@@ -94,6 +94,8 @@ def _joint_arguments(ap: argparse.ArgumentParser) -> None:
     g.add_argument("--w-effort", type=float, default=0.0, help="weight of Σc² (70 muscles) added to Eq 16")
     g.add_argument("--hold-norm", type=float, default=None,
                    help="hold Σc² at this value (u_ff scaled onto it) instead of weighting it")
+    g.add_argument("--w-emg", type=float, default=0.0,
+                   help="weight of Σ dev² of the EMG-range deviations (second-half mean activations)")
     g.add_argument("--validate-durations", type=float, nargs="*", default=(60.0, 120.0),
                    help="s of the validation episodes of the best candidates")
     g.add_argument("--validate-top", type=int, default=4, help="candidates validated")

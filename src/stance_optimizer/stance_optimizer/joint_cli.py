@@ -41,6 +41,7 @@ def settings_from_args(args: argparse.Namespace) -> Any:
         stages = tuple(Stage(float(d), int(g), float(s)) for d, g, s in zip(args.stages, gens, sigmas))
         return JointSettings(stages=stages, popsize=args.popsize, seed=args.seed, uff_param=args.uff_param,
                              sigma_uff=args.sigma_uff, w_effort=args.w_effort, hold_norm=args.hold_norm,
+                             w_emg=args.w_emg,
                              validate=tuple(args.validate_durations), validate_top=args.validate_top)
     except ValueError as exc:
         raise SystemExit(f"stance-optimize joint: {exc}") from None
@@ -63,7 +64,7 @@ def run_joint_stage(args: argparse.Namespace, run: pathlib.Path, model: Any, bac
         raise SystemExit(f"stance-optimize joint: {exc}") from None
     if not preset.complete:
         raise SystemExit(f"stance-optimize joint: seed preset {args.seed_preset} has no u_ff (kind {preset.kind})")
-    problem = JD.JointProblem.from_preset(preset, model, label=args.label)
+    problem = JD.JointProblem.from_preset(preset, model, label=args.label, emg_ranges=ranges)
     res = JD.run_joint(problem, lambda cfg: EpisodeEvaluator(backend, cfg, args.muscle_set), settings, run,
                        args.resume, not args.quiet,
                        None if args.wall_budget is None else 60.0 * args.wall_budget)
@@ -74,7 +75,7 @@ def run_joint_stage(args: argparse.Namespace, run: pathlib.Path, model: Any, bac
     meta = {"label": args.label, "seed_preset": str(args.seed_preset), "seed": args.seed, "popsize": args.popsize,
             "stages": [[s.duration, s.generations, s.sigma0] for s in settings.stages],
             "uff_param": settings.uff_param, "sigma_uff": settings.sigma_uff, "w_effort": settings.w_effort,
-            "hold_norm": settings.hold_norm, "validate": list(settings.validate),
+            "hold_norm": settings.hold_norm, "w_emg": settings.w_emg, "validate": list(settings.validate),
             "stage_wall_s": stage_walls, "stage_holders": [
                 int(sum(int(np.sum(r.info["t_fail"] >= st.duration)) for r in s.history))
                 for s, st in zip(res.stages, settings.stages)]}

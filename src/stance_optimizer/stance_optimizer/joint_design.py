@@ -14,6 +14,11 @@ Search vector x (53,) = [z (35 pairs, model ``pair_names`` order), y (18, ``GAIN
 Cost (minimised), Σc² = ‖u_ff‖ = Σ c_m² over the 70 muscles (``stance_controller.episode.uff_norm``):
 
     J = 5e5·J_fail + 50·J_stability  (Eq 16–18 with the paper's clamp)  + w_effort·Σc²
+        [+ w_emg·Σ_m dev_m²]
+
+where dev_m is the EMG deviation (Jiang Table 3 sign; 0 inside the range or where a bound is
+unknown) of the mean activation of measured muscle m over the second half of the episode
+(``JointProblem.emg_*``, e.g. from :mod:`stance_optimizer.emg_ranges`).
 
 Held norm (``hold_norm = S``): every candidate's u_ff is scaled onto Σc² = S (pairs that would
 pass 1 are held at 1 and the rest rescaled), so the search explores the pattern of u_ff at a fixed
@@ -94,6 +99,7 @@ class JointSettings:
     w_effort: float = 0.0         # weight of Σc² in J (ignored when hold_norm is set)
     hold_norm: float | None = None
     w_anchor: float = 1.0
+    w_emg: float = 0.0            # weight of Σ dev² of the EMG-range deviations (JointProblem.emg_*)
     validate: tuple[float, ...] = (60.0, 120.0)
     validate_top: int = 4
 
@@ -106,6 +112,8 @@ class JointSettings:
             raise ValueError(f"sigma_uff must be > 0, got {self.sigma_uff}")
         if not (self.w_effort >= 0 and math.isfinite(self.w_effort)):
             raise ValueError(f"w_effort must be a finite number >= 0, got {self.w_effort}")
+        if not (self.w_emg >= 0 and math.isfinite(self.w_emg)):
+            raise ValueError(f"w_emg must be a finite number >= 0, got {self.w_emg}")
         if self.hold_norm is not None and not self.hold_norm > 0:
             raise ValueError(f"hold_norm must be > 0 (Σc² over the muscles), got {self.hold_norm}")
         if any(not (d > 0 and math.isfinite(d)) for d in self.validate):
@@ -124,6 +132,10 @@ class JointProblem:
     seed_uff: np.ndarray         # (35,) u_ff per pair, in [0, 1]
     seed_gains: np.ndarray       # (18,) >= 0
     label: str = "joint"
+    #: measured muscles for the EMG term: model muscle index (K,), low and high bounds (K,), nan = unknown
+    emg_index: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0, dtype=int))
+    emg_low: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
+    emg_high: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
 
     def __post_init__(self) -> None:
         self.posture = np.asarray(self.posture, dtype=float).ravel()
@@ -143,10 +155,31 @@ class JointProblem:
             raise ValueError(f"pair_index must lie in [0, {N_PAIRS})")
 
     @classmethod
-    def from_preset(cls, preset: Any, model: Any, label: str = "joint") -> "JointProblem":
-        """Seed from a full controller preset (its u_ff, gains and objective posture)."""
+    def from_preset(cls, preset: Any, model: Any, label: str = "joint",
+                    emg_ranges: dict[str, tuple[float | None, float | None]] | None = None) -> "JointProblem":
+        """Seed from a full controller preset (its u_ff, gains and objective posture); ``emg_ranges``
+        (measured muscle → (low, high), :func:`emg_ranges.load_emg_ranges`) sets the EMG term's muscles
+        (right side)."""
+        idx, lo, hi = [], [], []
+        if emg_ranges:
+            from .emg_ranges import MODEL_MUSCLE
+            names = list(model.muscle_names)
+            for m, (a, b) in emg_ranges.items():
+                if a is None and b is None:
+                    continue
+                idx.append(names.index(f"{MODEL_MUSCLE[m]}_r"))
+                lo.append(np.nan if a is None else a)
+                hi.append(np.nan if b is None else b)
         return cls(posture=preset.posture_array("objective"), groups=model.groups, pair_index=model.pair_index,
-                   seed_uff=preset.u_ff_array(model.pair_names), seed_gains=preset.gains_array(), label=label)
+                   seed_uff=preset.u_ff_array(model.pair_names), seed_gains=preset.gains_array(), label=label,
+                   emg_index=np.array(idx, dtype=int), emg_low=np.array(lo, float), emg_high=np.array(hi, float))
+
+    def emg_sq_deviation(self, mean_activation: np.ndarray) -> np.ndarray:
+        """Σ dev² (B,) over the EMG muscles of mean activations (B, 70); nan activations count as 0."""
+        a = np.atleast_2d(np.asarray(mean_activation, dtype=float))[:, self.emg_index]
+        with np.errstate(invalid="ignore"):
+            dev = np.where(a < self.emg_low, a - self.emg_low, np.where(a > self.emg_high, a - self.emg_high, 0.0))
+        return np.nansum(dev * dev, axis=1)
 
     @property
     def muscles_per_pair(self) -> np.ndarray:
@@ -247,9 +280,11 @@ def episode_config(duration: float) -> Any:
 
 
 def joint_cost(j_fail: np.ndarray, j_stability: np.ndarray, u_norm: np.ndarray, raw_norm: np.ndarray,
-               settings: JointSettings) -> np.ndarray:
-    """J = Eq 16 (paper weights and clamp) + the effort term (or the held norm's anchor)."""
+               settings: JointSettings, emg_sq: np.ndarray | float = 0.0) -> np.ndarray:
+    """J = Eq 16 (paper weights and clamp) + the effort term (or the held norm's anchor) + w_emg·Σdev²."""
     j = episode_cost(j_fail, j_stability, W_FAIL, W_STABILITY, CLAMP)
+    if settings.w_emg:
+        j = j + settings.w_emg * np.asarray(emg_sq)
     if settings.hold_norm is not None:
         return j + settings.w_anchor * np.log(np.asarray(raw_norm) / settings.hold_norm) ** 2
     return j + settings.w_effort * np.asarray(u_norm)
@@ -265,7 +300,8 @@ def joint_objective(problem: JointProblem, episodes: Callable[[Any], Any], param
         u, gains, raw = param.to_controller(X)
         r = episodes(make_joint_spec(problem, u, gains))
         norm = uff_norm(expand_pairs(u, problem.pair_index))
-        j = joint_cost(r.j_fail, r.j_stability, norm, raw, settings)
+        emg_sq = problem.emg_sq_deviation(r.mean_activation) if settings.w_emg else 0.0
+        j = joint_cost(r.j_fail, r.j_stability, norm, raw, settings, emg_sq)
         return Evaluation(j, {"t_fail": np.asarray(r.t_fail), "j_fail": np.asarray(r.j_fail),
                               "j_stability": np.asarray(r.j_stability), "u_ff_norm": norm,
                               "raw_norm": raw, "u_ff": u, "gains": gains,
@@ -304,8 +340,11 @@ def stage_start(res: CmaResult, duration: float) -> np.ndarray:
 
 
 def pareto_front(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Indices of the points not dominated when minimising both ``a`` and ``b``, sorted by ``a``."""
-    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    """Indices of the points not dominated when minimising both ``a`` and ``b``, sorted by ``a``.
+
+    Values are compared at 9 decimals (a held Σc² differs from its target only by rounding).
+    """
+    a, b = np.round(np.asarray(a, dtype=float), 9), np.round(np.asarray(b, dtype=float), 9)
     order = np.lexsort((b, a))
     front, best_b = [], math.inf
     for k in order:

@@ -69,7 +69,10 @@ def most_plausible(cands: list[dict[str, Any]], muscle_names: Sequence[str],
 
 
 def pareto_table(cands: list[dict[str, Any]], muscle_names: Sequence[str], ranges: dict[str, EmgBounds]) -> str:
-    """Markdown table, one row per candidate, sorted by Σc²; '*' marks the Pareto front."""
+    """Markdown table, one row per candidate, sorted by Σc²; '*' marks the Pareto front.
+
+    Activations and deviations are those of the longest validation, or of the stage episode for a
+    candidate that fell before that validation's second half."""
     if not cands:
         return "(no candidates)\n"
     keys = sorted({k for c in cands for k in c["validation"]}, key=float)
@@ -90,6 +93,8 @@ def pareto_table(cands: list[dict[str, Any]], muscle_names: Sequence[str], range
         c = cands[i]
         src = c["validation"][longest] if longest else None
         act = np.asarray(src["mean_activation"] if src else c["mean_activation"])
+        if np.any(np.isnan(act)):  # fell before the second half of the validation: the stage's window
+            act = np.asarray(c["mean_activation"])
         dev = emg_deviations(act, names, ranges)
         n_out, _ = outside_count(dev)
         row = ["*" if i in front else "", str(c.get("label", "")),
