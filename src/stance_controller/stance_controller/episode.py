@@ -22,7 +22,11 @@ from typing import Callable
 
 import numpy as np
 
+import dataclasses
+
 from stance_sim.model import JOINT_NAMES, StanceModel
+from stance_sim.muscles import MuscleParams
+from stance_sim.noise import MOTOR_MODES, NoiseChannel, check_seed
 from stance_sim.plant import Plant, Sensing, tick_time
 from stance_sim.timing import ticks
 
@@ -54,9 +58,26 @@ class EpisodeConfig:
     failure_spheres: tuple[str, ...] | None = None
     #: coordinate limit forces: None → those the model card enables (knees, lumbar); False → none
     limit_forces: bool | None = None
-    #: recorded in EpisodeResult.seed for provenance. The simulation is deterministic and has no
-    #: noise source today, so the seed changes nothing in the result; it is reserved for noise.
+    #: noise seed (None → 0): every noise sample is keyed on (seed, tick, muscle), so the same
+    #: seed gives the same run bit for bit; recorded in EpisodeResult.seed
     seed: int | None = None
+    #: sensory noise on L before the τ_fb line, SD as a fraction of L0 (the controller)
+    sensory_noise: float = 0.0
+    #: sensory noise on L̇, SD as a fraction of V_max (the controller)
+    sensory_velocity_noise: float = 0.0
+    #: motor noise on the excitation as it acts, SD in excitation units (the plant)
+    motor_noise: float = 0.0
+    #: 'additive' (u + sd·n) or 'multiplicative' (u·(1 + sd·n))
+    motor_noise_mode: str = "additive"
+    #: low-pass cut-off of every noise channel (Hz; 0 = white)
+    noise_cutoff_hz: float = 0.0
+    #: muscle strength: every F0 × this factor (survival maps)
+    strength: float = 1.0
+    #: pushes on every simulation: (body name, force x N (+ anterior), start s, duration s)
+    pushes: tuple = ()
+    #: support-surface translation: (start s, displacement m (+ anterior), duration s), a
+    #: raised-cosine ramp; the contact uses the velocity relative to the moving ground
+    ground_shift: tuple | None = None
 
     def __post_init__(self) -> None:
         if self.seed is not None and (isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer))):
@@ -77,6 +98,41 @@ class EpisodeConfig:
                 raise ValueError(f"activation_window {self.activation_window} must satisfy 0 <= t1 < t2 <= duration")
         if self.record_every < 0:
             raise ValueError("record_every must be >= 0")
+        for name in ("sensory_noise", "sensory_velocity_noise", "motor_noise", "noise_cutoff_hz"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v >= 0):
+                raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
+        if self.motor_noise_mode not in MOTOR_MODES:
+            raise ValueError(f"motor_noise_mode must be one of {MOTOR_MODES}, got {self.motor_noise_mode!r}")
+        if self.seed is not None:
+            check_seed(self.seed)
+        if not (np.isfinite(self.strength) and self.strength > 0):
+            raise ValueError(f"strength must be a positive factor on F0, got {self.strength!r}")
+        for p in self.pushes:
+            if len(p) != 4 or not isinstance(p[0], str) or not all(np.isfinite(float(v)) for v in p[1:]) \
+                    or float(p[2]) < 0 or float(p[3]) < 0:
+                raise ValueError(f"pushes: each push is (body, force N, start s >= 0, duration s >= 0), got {p!r}")
+        if self.ground_shift is not None:
+            g = self.ground_shift
+            if len(g) != 3 or not all(np.isfinite(float(v)) for v in g) or float(g[0]) < 0 or float(g[2]) <= 0:
+                raise ValueError(f"ground_shift must be (start s >= 0, displacement m, duration s > 0), got {g!r}")
+
+    @property
+    def sensory(self):
+        """(NoiseChannel on L, NoiseChannel on L̇) or None when both are off."""
+        if not (self.sensory_noise > 0 or self.sensory_velocity_noise > 0):
+            return None
+        return (NoiseChannel(self.sensory_noise, self.noise_cutoff_hz),
+                NoiseChannel(self.sensory_velocity_noise, self.noise_cutoff_hz))
+
+    def ground_track(self, dt: float) -> np.ndarray | None:
+        """Support-surface x (m) at every physics step of the episode (None: a still floor)."""
+        if self.ground_shift is None:
+            return None
+        t0, dx, T = (float(v) for v in self.ground_shift)
+        t = np.arange(ticks(self.duration, dt) + 2) * dt
+        s = np.clip((t - t0) / T, 0.0, 1.0)
+        return dx * 0.5 * (1.0 - np.cos(np.pi * s))
 
 
 @dataclass
@@ -186,6 +242,8 @@ def run_episodes(
     nthread: int | None = None,
     on_tick: Callable[[int, Sensing, np.ndarray], None] | None = None,
     backend: str | None = None,
+    pushes: list | None = None,
+    trace: bool = False,
 ) -> EpisodeResult:
     """Run B episodes and return their failure times and objective terms.
 
@@ -198,21 +256,36 @@ def run_episodes(
 
     The Eq 15 mean activation of a simulation is taken over the window ticks it simulated (a
     frozen, failed simulation stops contributing at its failure).
+
+    ``pushes`` (one list of (body, force x N, start s, duration s) per simulation) replaces
+    ``config.pushes`` row by row; ``trace=True`` puts the CoM and CoP x after every tick (m, (B,
+    T + 1, 2)) in ``result.extra['trace']``.
     """
     n_muscles = len(model.muscle_names)
     spec = spec.normalised(n_muscles)
     B = spec.n
+    params = None
+    if config.strength != 1.0:
+        base = MuscleParams.from_arrays(**model.params, names=model.muscle_names)
+        params = dataclasses.replace(base, F0=np.asarray(base.F0) * config.strength)
     plant = Plant(model, n_sims=B, dt=config.dt, control_period=config.control_period,
                   tendon=config.tendon, nthread=nthread, failure_spheres=config.failure_spheres,
-                  limit_forces=config.limit_forces, freeze_failed=config.stop_on_failure, backend=backend)
+                  limit_forces=config.limit_forces, freeze_failed=config.stop_on_failure, backend=backend,
+                  muscle_params=params, motor_noise=NoiseChannel(config.motor_noise, config.noise_cutoff_hz),
+                  motor_noise_mode=config.motor_noise_mode, noise_seed=config.seed or 0)
+    rows = pushes if pushes is not None else [[tuple(p) for p in config.pushes]] * B
+    if len(rows) != B:
+        raise ValueError(f"pushes: need one list per simulation ({B}), got {len(rows)}")
+    plant.set_pushes([[(b, f, 0.0, t, d) for b, f, t, d in r] for r in rows])
+    plant.set_ground_track(config.ground_track(config.dt))
     try:
-        return _run(plant, model, spec, config, on_tick)
+        return _run(plant, model, spec, config, on_tick, trace)
     finally:
         plant.close()
 
 
 def _run(plant: Plant, model: StanceModel, spec: EpisodeSpec, config: EpisodeConfig,
-         on_tick: Callable[[int, Sensing, np.ndarray], None] | None) -> EpisodeResult:
+         on_tick: Callable[[int, Sensing, np.ndarray], None] | None, trace: bool = False) -> EpisodeResult:
     B = spec.n
     n_muscles = len(model.muscle_names)
     s = plant.reset(spec.initial_posture, spec.initial_activation)
@@ -222,15 +295,22 @@ def _run(plant: Plant, model: StanceModel, spec: EpisodeSpec, config: EpisodeCon
     k_window = window_ticks(config.activation_window, n_ticks, period)
     q0 = s.q.copy()
     compiled = plant.backend == "numba" and not config.record_every and on_tick is None
+    extra: dict = {"L0": L0, "q0": q0}
     traj = None
     if compiled:
         out = episode_kernel.run_rows(plant, spec.u_ff, spec.kp, spec.kd, L0, 0.0,
                                       ticks(config.tau_fb, period), ticks(config.tau_trans, period), n_ticks,
-                                      k_window)
+                                      k_window, sensory_noise=config.sensory, noise_seed=config.seed or 0,
+                                      trace=trace)
         j_stab, act_sum, n_window, final_q = out["j_stab"], out["act_sum"], out["n_window"], out["final_q"]
+        if trace:
+            extra["trace"] = out["trace"]
         failed, fail_time, fail_reason = plant.failed.copy(), plant.fail_time, plant.fail_reason
     else:
-        j_stab, act_sum, n_window, s, traj = _run_ticks(plant, spec, config, L0, q0, n_ticks, k_window, on_tick)
+        j_stab, act_sum, n_window, s, traj, tr = _run_ticks(plant, spec, config, L0, q0, n_ticks, k_window,
+                                                            on_tick, trace)
+        if trace:
+            extra["trace"] = tr
         final_q, failed, fail_time, fail_reason = s.q.copy(), s.failed, s.fail_time, list(s.fail_reason)
     t_fail = np.where(failed, fail_time, config.duration)
     j_fail = objective_terms(t_fail, config.duration)
@@ -247,7 +327,7 @@ def _run(plant: Plant, model: StanceModel, spec: EpisodeSpec, config: EpisodeCon
         mean_activation=mean_act,
         final_posture=final_q,
         trajectory=traj,
-        extra={"L0": L0, "q0": q0},
+        extra=extra,
         j=episode_cost(j_fail, j_stab),
         uff_norm=uff_norm(spec.u_ff),
         u_ff_eq15=None if mean_act is None else mean_act.copy(),
@@ -257,7 +337,7 @@ def _run(plant: Plant, model: StanceModel, spec: EpisodeSpec, config: EpisodeCon
 
 def _run_ticks(plant: Plant, spec: EpisodeSpec, config: EpisodeConfig, L0: np.ndarray, q0: np.ndarray,
                n_ticks: int, k_window: tuple[int, int],
-               on_tick: Callable[[int, Sensing, np.ndarray], None] | None):
+               on_tick: Callable[[int, Sensing, np.ndarray], None] | None, trace: bool = False):
     """The episode tick by tick from Python (recording, hooks, the numpy reference plant)."""
     B = spec.n
     n_muscles = plant.n_muscles
@@ -267,8 +347,12 @@ def _run_ticks(plant: Plant, spec: EpisodeSpec, config: EpisodeConfig, L0: np.nd
         n_sims=B, n_muscles=n_muscles, period=period,
         tau_fb=config.tau_fb, tau_trans=config.tau_trans,
         u_ff=spec.u_ff, kp=spec.kp, kd=spec.kd, L0=L0, v_max=plant.vmax_mps,
+        sensory_noise=config.sensory, noise_seed=config.seed or 0,
     )
     ctrl.reset(s.mt_length)
+    tr = np.full((B, n_ticks + 1 if trace else 0, 2), np.nan)
+    if trace:
+        tr[:, 0] = np.stack([s.com[:, 0], _cop_x(plant)], axis=1)
     j_stab = np.zeros(B)
     act_sum = np.zeros((B, n_muscles))
     n_window = np.zeros(B, dtype=np.int64)
@@ -291,6 +375,8 @@ def _run_ticks(plant: Plant, spec: EpisodeSpec, config: EpisodeConfig, L0: np.nd
         # Eq 18 over the tick that just ended, for simulations that were standing during it
         episode_kernel.stability_increments(s_next.q, q0, period, running_before, j_stab)
         s = s_next
+        if trace:
+            tr[active, k + 1] = np.stack([s.com[:, 0], _cop_x(plant)], axis=1)[active]
         if k_window[0] <= k + 1 <= k_window[1]:
             act_sum[active] += s.activation[active]
             n_window += active
@@ -303,4 +389,12 @@ def _run_ticks(plant: Plant, spec: EpisodeSpec, config: EpisodeConfig, L0: np.nd
         traj = {"t": np.asarray(rec["t"])}
         for name in TRAJECTORY_FIELDS:
             traj[name] = np.stack(rec[name])
-    return j_stab, act_sum, n_window, s, traj
+    return j_stab, act_sum, n_window, s, traj, tr
+
+
+def _cop_x(plant: Plant) -> np.ndarray:
+    """CoP x (B,) m as the compiled episode's trace computes it (same summation order)."""
+    out = np.empty(plant.n_sims)
+    for b in range(plant.n_sims):
+        out[b] = episode_kernel._cop_x(plant.sph, b)
+    return out

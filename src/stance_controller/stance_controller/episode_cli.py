@@ -12,7 +12,14 @@ Modes (exactly one of ``--pd``, ``--preset``, ``--zero-excitation`` is required)
 Postures (``--posture``, 7 angles in degrees) use the OpenSim coordinate names and signs in
 ``stance_sim.model.JOINT_NAMES`` order; they set both the initial and the objective posture.
 Output: T_fail (s), fail reason, J_fail, J_stability (rad·s), J (Eq 16), ‖u_ff‖ = Σc² and, when
-computed, u_ff by Eq 15. ``--json`` prints the same as strict JSON (non-finite numbers → null).
+computed, u_ff by Eq 15, then the wall time and the throughput (simulated seconds per wall second,
+summed over the copies). ``--json`` prints the same as strict JSON (non-finite numbers → null).
+
+``--batch N`` runs N copies at once (on ``--threads``, default min(N, 2)); with
+``--perturb-gains F --seed S`` each copy's 18 gains are multiplied by U(1 − F, 1 + F) per gain
+from a generator seeded with S (copy 0 included). The summary is copy 0's, plus every copy's
+T_fail and failure reason, so ``stance-episode --preset P --batch 20 --json`` measures the
+batch throughput from the command line.
 ``--out FILE.npz`` writes the decimated trajectory in the layout ``stance-eval`` reads
 (t (T,), com, cop, com_vel (T,1,3), q (T,1,7), activation (T,1,70), joint_names, muscle_names).
 """
@@ -53,7 +60,29 @@ def _parser() -> argparse.ArgumentParser:
                         "spheres; 'none' = CoM-height event only)")
     p.add_argument("--tendon", choices=("compliant", "rigid"), default="compliant")
     p.add_argument("--seed", type=int, default=None,
-                   help="recorded in the result (the simulation is deterministic; it changes nothing)")
+                   help="seed of the noise and of --perturb-gains (recorded in the result)")
+    p.add_argument("--batch", type=int, default=1, metavar="N", help="run N copies at once (default 1)")
+    p.add_argument("--perturb-gains", type=float, default=0.0, metavar="FRACTION",
+                   help="multiply each copy's 18 gains by U(1-F, 1+F) per gain (needs --seed)")
+    p.add_argument("--threads", type=int, default=None, metavar="T",
+                   help="threads for the batch (default min(N, 2))")
+    n = p.add_argument_group("noise (seeded by --seed; every sample keyed on (seed, tick, muscle))")
+    n.add_argument("--sensory-noise", type=float, default=0.0, metavar="SD",
+                   help="noise on the sensed MT length before the sensory delay, SD as a fraction of L0")
+    n.add_argument("--sensory-velocity-noise", type=float, default=0.0, metavar="SD",
+                   help="noise on the sensed MT velocity, SD as a fraction of V_max")
+    n.add_argument("--motor-noise", type=float, default=0.0, metavar="SD",
+                   help="noise on the excitation as it acts (SD in excitation units, or relative "
+                        "with --motor-noise-mode multiplicative)")
+    n.add_argument("--motor-noise-mode", choices=("additive", "multiplicative"), default="additive")
+    n.add_argument("--noise-cutoff-hz", type=float, default=0.0, metavar="HZ",
+                   help="low-pass (coloured) noise with this cut-off; 0 = white (default)")
+    q = p.add_argument_group("perturbations and strength")
+    q.add_argument("--push", nargs=4, action="append", default=[], metavar=("BODY", "FORCE_N", "START_S", "DURATION_S"),
+                   help="force on BODY (torso = HAT, pelvis) through its CoM, + anterior / − posterior (repeatable)")
+    q.add_argument("--ground-shift", nargs=3, type=float, default=None, metavar=("START_S", "DISPLACEMENT_M", "DURATION_S"),
+                   help="support-surface translation (raised-cosine ramp, + anterior)")
+    q.add_argument("--strength", type=float, default=1.0, metavar="FACTOR", help="every muscle's F0 × FACTOR")
     p.add_argument("--record-every", type=int, default=None, metavar="N",
                    help="record every N control ticks for --out (default 1 with --out)")
     p.add_argument("--out", metavar="FILE.npz", help="write the recorded trajectory (batch index 0)")
@@ -98,7 +127,7 @@ def build(args: argparse.Namespace):
     from stance_sim.model import load_model  # noqa: PLC0415
 
     from .episode import EpisodeConfig, EpisodeSpec  # noqa: PLC0415
-    from .gains import expand_gains, pd_pattern  # noqa: PLC0415
+    from .gains import GAIN_NAMES, expand_gains, gains_to_array, pd_pattern  # noqa: PLC0415
     from .neural import expand_pairs  # noqa: PLC0415
     from .preset import load_preset  # noqa: PLC0415
 
@@ -113,6 +142,22 @@ def build(args: argparse.Namespace):
         raise ValueError(f"--out: expected a .npz file name, got {args.out!r}")
     if args.record_every is not None and args.out is None:
         raise ValueError("--record-every: needs --out FILE.npz (the trajectory is only written there)")
+    if args.batch < 1:
+        raise ValueError(f"--batch: must be a positive number of copies, got {args.batch}")
+    if not (math.isfinite(args.perturb_gains) and 0.0 <= args.perturb_gains < 1.0):
+        raise ValueError(f"--perturb-gains: must be a fraction in [0, 1), got {args.perturb_gains!r}")
+    if args.perturb_gains > 0 and args.seed is None:
+        raise ValueError("--perturb-gains: needs --seed S (the perturbation is seeded)")
+    if args.threads is not None and args.threads < 1:
+        raise ValueError(f"--threads: must be >= 1, got {args.threads}")
+    pushes = []
+    for body, force, start, dur in args.push:
+        try:
+            pushes.append((body, float(force), float(start), float(dur)))
+        except ValueError:
+            raise ValueError(f"--push: FORCE_N, START_S and DURATION_S must be numbers, got {force!r} {start!r} {dur!r}") from None
+    if args.batch > 1 and args.out is not None:
+        raise ValueError("--out: records copy 0 only; run it with --batch 1")
     if args.posture is not None and not all(math.isfinite(v) and abs(v) <= 180 for v in args.posture):
         raise ValueError(f"--posture: angles must be finite degrees within ±180, got {args.posture}")
     model = load_model()
@@ -139,7 +184,7 @@ def build(args: argparse.Namespace):
         if pre.u_ff is None:
             raise ValueError(f"--preset: {str(path)!r} is kind {pre.kind!r} and has no u_ff")
         u = expand_pairs(pre.u_ff_array(list(model.pair_names)), model.pair_index)
-        kp, kd = expand_gains(pre.gains_array(), model.groups)
+        gains = np.atleast_2d(pre.gains_array())
         q_init, q_obj = pre.posture_array("initial"), pre.posture_array("objective")
         a0 = u.copy()
         tau_fb = pre.tau_fb if tau_fb is None else tau_fb
@@ -152,12 +197,12 @@ def build(args: argparse.Namespace):
             P, D = args.pd
             if not all(math.isfinite(v) and v >= 0 for v in (P, D)):
                 raise ValueError(f"--pd: P and D must be finite and non-negative, got {args.pd}")
-            kp, kd = expand_gains(pd_pattern(P, D), model.groups)
+            gains = gains_to_array(pd_pattern(P, D))
             if args.duration > PD_WINDOW[0]:
                 window = (PD_WINDOW[0], min(PD_WINDOW[1], args.duration))
             info.update(mode="pd", P=P, D=D)
         else:
-            kp = kd = np.zeros((1, M))
+            gains = np.zeros((1, len(GAIN_NAMES)))
             info.update(mode="zero-excitation")
         q_init = q_obj = model.posture_vector()
     if args.posture is not None:
@@ -167,9 +212,28 @@ def build(args: argparse.Namespace):
                         tau_fb=0.04 if tau_fb is None else tau_fb,
                         tau_trans=0.04 if tau_tr is None else tau_tr, tendon=args.tendon,
                         activation_window=window, record_every=record_every,
-                        failure_spheres=spheres, seed=args.seed)
-    spec = EpisodeSpec(initial_posture=np.atleast_2d(q_init), objective_posture=np.atleast_2d(q_obj),
-                       initial_activation=a0, u_ff=u, kp=kp, kd=kd)
+                        failure_spheres=spheres, seed=args.seed, sensory_noise=args.sensory_noise,
+                        sensory_velocity_noise=args.sensory_velocity_noise, motor_noise=args.motor_noise,
+                        motor_noise_mode=args.motor_noise_mode, noise_cutoff_hz=args.noise_cutoff_hz,
+                        strength=args.strength, pushes=tuple(pushes),
+                        ground_shift=None if args.ground_shift is None else tuple(args.ground_shift))
+    if pushes:
+        import mujoco  # noqa: PLC0415
+        mjm = mujoco.MjModel.from_xml_path(str(model.xml_path))
+        for body, *_ in pushes:
+            if mujoco.mj_name2id(mjm, mujoco.mjtObj.mjOBJ_BODY, body) < 0:
+                raise ValueError(f"--push: no body {body!r} (bodies: "
+                                 f"{[mjm.body(i).name for i in range(1, mjm.nbody)]})")
+    N = int(args.batch)
+    gains = np.repeat(np.atleast_2d(gains), N, axis=0)
+    if args.perturb_gains > 0:
+        rng = np.random.default_rng(args.seed)
+        gains = gains * rng.uniform(1.0 - args.perturb_gains, 1.0 + args.perturb_gains, size=gains.shape)
+    kp, kd = expand_gains(gains, model.groups)
+    rows = lambda a: np.repeat(np.atleast_2d(a), N, axis=0)  # noqa: E731
+    spec = EpisodeSpec(initial_posture=rows(q_init), objective_posture=rows(q_obj),
+                       initial_activation=rows(a0), u_ff=rows(u), kp=kp, kd=kd)
+    info.update(batch=N, perturb_gains=float(args.perturb_gains))
     return model, spec, cfg, info
 
 
@@ -178,6 +242,10 @@ def summary(model, cfg, result, info: dict[str, Any], wall_s: float) -> dict[str
     out: dict[str, Any] = dict(info)
     out.update(
         duration_s=cfg.duration, tau_fb_s=cfg.tau_fb, tau_trans_s=cfg.tau_trans, tendon=cfg.tendon,
+        sensory_noise=cfg.sensory_noise, sensory_velocity_noise=cfg.sensory_velocity_noise,
+        motor_noise=cfg.motor_noise, motor_noise_mode=cfg.motor_noise_mode, noise_cutoff_hz=cfg.noise_cutoff_hz,
+        strength=cfg.strength, pushes=[list(p) for p in cfg.pushes],
+        ground_shift=None if cfg.ground_shift is None else list(cfg.ground_shift),
         failure_spheres=None if cfg.failure_spheres is None else list(cfg.failure_spheres),
         seed=result.seed,
         t_fail_s=float(result.t_fail[0]), stood_full_duration=bool(result.t_fail[0] >= cfg.duration),
@@ -186,7 +254,13 @@ def summary(model, cfg, result, info: dict[str, Any], wall_s: float) -> dict[str
         uff_norm=float(result.uff_norm[0]),
         activation_window_s=None if cfg.activation_window is None else list(cfg.activation_window),
         wall_s=wall_s,
+        sim_s=float(result.t_fail.sum()),
+        sim_s_per_wall_s=float(result.t_fail.sum()) / wall_s if wall_s > 0 else None,
     )
+    if len(result.t_fail) > 1:
+        out["batch_t_fail_s"] = [float(t) for t in result.t_fail]
+        out["batch_fail_reason"] = [r or None for r in result.fail_reason]
+        out["batch_stood"] = int((result.t_fail >= cfg.duration).sum())
     if result.u_ff_eq15 is not None and result.t_fail[0] < cfg.activation_window[1]:
         out["u_ff_eq15"] = None
         out["u_ff_eq15_note"] = (f"not computed: the episode failed at {result.t_fail[0]:.3f} s, before the "
@@ -216,7 +290,12 @@ def _text(s: dict[str, Any]) -> str:
         lines.append(f"u_ff Eq 15      Σc² = {s['u_ff_eq15_norm']:.6g} (mean activation {w[0]:g}–{w[1]:g} s)")
         for n, v in s["u_ff_eq15"].items():
             lines.append(f"  {n:<16s} {v:.4f}")
-    lines.append(f"wall time       {s['wall_s']:.2f} s")
+    if s.get("batch", 1) > 1:
+        lines.append(f"batch           {s['batch']} copies (gains ×U(1±{s['perturb_gains']:g})), "
+                     f"{s['batch_stood']} stood the whole episode; T_fail min "
+                     f"{min(s['batch_t_fail_s']):.3f} s")
+    lines.append(f"wall time       {s['wall_s']:.2f} s ({s['sim_s']:.3g} sim-s, "
+                 f"{s['sim_s_per_wall_s']:.3g} sim-s per wall-s)")
     return "\n".join(lines)
 
 
@@ -238,7 +317,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     from .episode import run_episodes  # noqa: PLC0415
 
     t0 = time.perf_counter()
-    result = run_episodes(model, spec, cfg, nthread=1)
+    threads = args.threads if args.threads is not None else min(spec.n, 2)
+    result = run_episodes(model, spec, cfg, nthread=threads)
     wall = time.perf_counter() - t0
     s = summary(model, cfg, result, info, wall)
     if args.out:

@@ -2,7 +2,8 @@
 
 Per control tick k of simulation b (the order of :func:`stance_controller.episode.run_episodes`):
 
-  1. sensing s_k = (L, L̇) of the 70 tendons at the current state;
+  1. sensing s_k = (L, L̇) of the 70 tendons at the current state, plus the sensory noise of tick
+     k (:func:`sensed_row`: L + sd_L·L0·n, L̇ + sd_L̇·V_max·n, keyed on (seed, k, muscle));
   2. the τ_fb line (n_fb ticks, pre-filled with (L_initial, 0)) gives the delayed sensing;
   3. :func:`stance_controller.feedback.feedback_row` turns it into an excitation, which enters the
      τ_trans line (n_trans ticks, pre-filled with the excitation of (L_initial, 0));
@@ -12,7 +13,8 @@ Per control tick k of simulation b (the order of :func:`stance_controller.episod
      state after the tick).
 
 The episode ends after ``n_ticks`` ticks, or when the simulation freezes (a failure with
-freezing on, or divergence). Nothing returns to Python between ticks, and one simulation's
+freezing on, or divergence). With a ``trace`` array (B, n_ticks + 1, 2) it also records the CoM
+and CoP x (m, + anterior) after every tick (index 0 = the reset state), for perturbation metrics. Nothing returns to Python between ticks, and one simulation's
 numbers do not depend on any other's: :func:`run_rows` spreads simulations over threads.
 """
 from __future__ import annotations
@@ -24,7 +26,7 @@ import numpy as np
 from stance_sim import tick
 from stance_sim.kernels import jit
 
-from .feedback import feedback_row
+from .feedback import feedback_row, sensed_row, sensory_parameters
 
 
 @jit
@@ -45,11 +47,21 @@ def stability_increments(q, q0, period, standing, j_stab):
 
 
 @jit
-def episode_row(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, status, steps, push, ground,
-                u_ff, kp, kd, L0, Ldot0, v_max, n_fb, n_trans, n_ticks, period, k_window,
-                j_stab, act_sum, n_window, final_q):
+def _cop_x(sph, b):
+    fz = 0.0
+    my = 0.0
+    for s in range(sph.shape[1]):
+        fz += sph[b, s, 2]
+        my += sph[b, s, 5] * sph[b, s, 0] - sph[b, s, 3] * sph[b, s, 2]
+    return -my / fz if fz > 0.0 else np.nan
+
+
+@jit
+def episode_row(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, status, steps, push, ground, motor,
+                u_ff, kp, kd, L0, Ldot0, v_max, n_fb, n_trans, n_ticks, period, k_window, seed, spar,
+                j_stab, act_sum, n_window, final_q, trace):
     """Run simulation b's episode (see module docstring); writes j_stab[b], act_sum[b],
-    n_window[b] and final_q[b] (7 joint angles, rad)."""
+    n_window[b], final_q[b] (7 joint angles, rad) and, when trace has ticks, trace[b]."""
     tendon_ids = layout[0]
     qv_adr = layout[21]
     idim = layout[5]
@@ -65,6 +77,14 @@ def episode_row(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, statu
         L[j] = ten_length[tendon_ids[j]]
     q0 = np.empty(nj)
     qn = np.empty(nj)
+    sstate = np.zeros((2, M))
+    sL = np.empty(M)
+    sLd = np.empty(M)
+    subtree_com = views[9]
+    tracing = trace.shape[1] > 0
+    if tracing:
+        trace[b, 0, 0] = subtree_com[0]
+        trace[b, 0, 1] = _cop_x(sph, b)
     for c in range(nj):
         q0[c] = qpos[qv_adr[0, c]]
     # delay lines, pre-filled with the sensing (L_initial, 0) and the excitation it gives
@@ -91,17 +111,18 @@ def episode_row(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, statu
         for j in range(M):
             L[j] = ten_length[tendon_ids[j]]
             Ld[j] = ten_velocity[tendon_ids[j]]
+        sensed_row(L, Ld, L0, v_max, seed, k, spar, sstate, sL, sLd)
         if n_fb > 0:
             for j in range(M):
                 dL[j] = ring_s[hs, 0, j]
                 dLd[j] = ring_s[hs, 1, j]
-                ring_s[hs, 0, j] = L[j]
-                ring_s[hs, 1, j] = Ld[j]
+                ring_s[hs, 0, j] = sL[j]
+                ring_s[hs, 1, j] = sLd[j]
             hs = (hs + 1) % n_fb
         else:
             for j in range(M):
-                dL[j] = L[j]
-                dLd[j] = Ld[j]
+                dL[j] = sL[j]
+                dLd[j] = sLd[j]
         feedback_row(dL, dLd, u_ff, kp, kd, L0, Ldot0, v_max, e)
         if n_trans > 0:
             for j in range(M):
@@ -113,7 +134,10 @@ def episode_row(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, statu
                 u[j] = e[j]
         standing = status[b, 0] == 0
         alive = tick.plant_tick(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, status, steps, u,
-                                push, ground)
+                                push, ground, motor)
+        if tracing:
+            trace[b, k + 1, 0] = subtree_com[0]
+            trace[b, k + 1, 1] = _cop_x(sph, b)
         if standing:
             for c in range(nj):
                 qn[c] = qpos[qv_adr[0, c]]
@@ -123,6 +147,10 @@ def episode_row(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, statu
                 act_sum[b, j] += act[b, j]
             n_win += 1
         if not alive:
+            if tracing:
+                for kk in range(k + 2, trace.shape[1]):
+                    trace[b, kk, 0] = np.nan
+                    trace[b, kk, 1] = np.nan
             break
     j_stab[b] = js
     n_window[b] = n_win
@@ -131,15 +159,19 @@ def episode_row(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, statu
 
 
 def run_rows(plant, u_ff, kp, kd, L0, Ldot0, n_fb: int, n_trans: int, n_ticks: int,
-             k_window: tuple[int, int], nthread: int | None = None) -> dict[str, np.ndarray]:
+             k_window: tuple[int, int], nthread: int | None = None, sensory_noise=None, noise_seed: int = 0,
+             trace: bool = False) -> dict[str, np.ndarray]:
     """Run the episode of every simulation of a freshly reset ``plant`` (B rows of the (B, M)
-    controller arrays), on ``nthread`` threads (None → the plant's). Returns j_stab (B,) rad·s,
-    act_sum (B, M), n_window (B,) and final_q (B, 7) rad; the plant's state arrays hold the end
+    controller arrays), on ``nthread`` threads (None → the plant's). ``sensory_noise`` =
+    (NoiseChannel on L as a fraction of L0, NoiseChannel on L̇ as a fraction of V_max) or None.
+    Returns j_stab (B,) rad·s, act_sum (B, M), n_window (B,), final_q (B, 7) rad and, with
+    ``trace``, trace (B, n_ticks + 1, 2) (CoM x, CoP x, m); the plant's state arrays hold the end
     state (status: failure flags, codes and steps)."""
     B = plant.n_sims
     M = plant.n_muscles
     out = {"j_stab": np.zeros(B), "act_sum": np.zeros((B, M)), "n_window": np.zeros(B, dtype=np.int64),
-           "final_q": np.zeros((B, 7))}
+           "final_q": np.zeros((B, 7)), "trace": np.zeros((B, n_ticks + 1 if trace else 0, 2))}
+    spar = sensory_parameters(sensory_noise, plant.control_period)
     layout = plant.layout_cached
     f64 = lambda a: np.ascontiguousarray(np.broadcast_to(a, (B, M)), dtype=float)  # noqa: E731
     u_ff, kp, kd, L0, Ldot0 = (f64(a) for a in (u_ff, kp, kd, L0, Ldot0))
@@ -149,8 +181,9 @@ def run_rows(plant, u_ff, kp, kd, L0, Ldot0, n_fb: int, n_trans: int, n_ticks: i
 
     def one(b: int) -> None:
         episode_row(b, plant._mptr, int(plant._dptrs[b]), plant._addrs[b], layout, *state, plant.push, plant.ground,
-                    u_ff[b], kp[b], kd[b], L0[b], Ldot0[b], vmax, int(n_fb), int(n_trans), int(n_ticks),
-                    float(plant.control_period), kw, out["j_stab"], out["act_sum"], out["n_window"], out["final_q"])
+                    plant.motor, u_ff[b], kp[b], kd[b], L0[b], Ldot0[b], vmax, int(n_fb), int(n_trans), int(n_ticks),
+                    float(plant.control_period), kw, np.int64(noise_seed), spar, out["j_stab"], out["act_sum"],
+                    out["n_window"], out["final_q"], out["trace"])
 
     n = plant.nthread if nthread is None else max(1, int(nthread))
     if n <= 1 or B == 1:

@@ -6,7 +6,9 @@ velocity L̇ (m/s):
     e_i = clip(u_ff,i + kp_i·(L_i − L0_i)/L0_i + kd_i·(L̇_i − L̇0_i)/V_max,i,  0.01, 1)
 
 L0 = MT lengths at the objective posture (m), L̇0 the reference velocity (0 in the paper), V_max =
-vmax·l_o (m/s). Direct-mode episodes (compiled, :mod:`stance_controller.episode_kernel`), the
+vmax·l_o (m/s). Sensory noise (:func:`sensed_row`) is added to the sensing of tick k before it
+enters the τ_fb line: L + sd_L·L0·n, L̇ + sd_L̇·V_max·n, with n keyed on (seed, k, muscle)
+(:mod:`stance_sim.noise`; white or low-pass coloured). Direct-mode episodes (compiled, :mod:`stance_controller.episode_kernel`), the
 batched :class:`~stance_controller.neural.NeuralController` and the live controller node all call
 :func:`feedback_row`, so the same sensing gives the same excitation bit for bit everywhere.
 
@@ -17,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from stance_sim import noise
 from stance_sim.constants import ACTIVATION_MIN
 from stance_sim.kernels import jit
 
@@ -51,3 +54,32 @@ def feedback_excitation(L, Ldot, u_ff, kp, kd, L0, Ldot0, v_max) -> np.ndarray:
     out = np.empty(args[0].shape)
     _feedback_rows(*args, out)
     return out
+
+
+@jit
+def sensed_row(L, Ld, L0, v_max, seed, k, spar, state, out_L, out_Ld):
+    """The sensing of tick k as the controller perceives it: L + sd_L·L0·n_L, L̇ + sd_L̇·V_max·n_L̇
+    (spar = [sd_L, a, b, sd_L̇, a, b]; state (2, M) the coloured filters; units m, m/s)."""
+    M = L.shape[0]
+    if spar[0] > 0.0:
+        noise.noise_row(seed, k, noise.STREAM_LENGTH, spar[1], spar[2], state[0], out_L)
+        for j in range(M):
+            out_L[j] = L[j] + spar[0] * L0[j] * out_L[j]
+    else:
+        for j in range(M):
+            out_L[j] = L[j]
+    if spar[3] > 0.0:
+        noise.noise_row(seed, k, noise.STREAM_VELOCITY, spar[4], spar[5], state[1], out_Ld)
+        for j in range(M):
+            out_Ld[j] = Ld[j] + spar[3] * v_max[j] * out_Ld[j]
+    else:
+        for j in range(M):
+            out_Ld[j] = Ld[j]
+
+
+def sensory_parameters(sensory_noise, period: float) -> np.ndarray:
+    """[sd_L, a, b, sd_L̇, a, b] of (NoiseChannel on L, NoiseChannel on L̇) (zeros: none)."""
+    if sensory_noise is None:
+        return np.array([0.0, 0.0, 1.0, 0.0, 0.0, 1.0])
+    length, velocity = sensory_noise
+    return np.concatenate([length.packed(period), velocity.packed(period)])

@@ -22,7 +22,7 @@ import numpy as np
 from stance_sim.timing import ticks
 
 from .delay import DelayLine
-from .feedback import U_MAX, U_MIN, feedback_excitation
+from .feedback import U_MAX, U_MIN, feedback_excitation, sensed_row, sensory_parameters
 
 __all__ = ["NeuralController", "expand_pairs", "U_MIN", "U_MAX"]
 
@@ -48,9 +48,12 @@ class NeuralController:
 
     def __init__(self, n_sims: int, n_muscles: int, period: float, tau_fb: float, tau_trans: float,
                  u_ff: np.ndarray, kp: np.ndarray, kd: np.ndarray, L0: np.ndarray,
-                 v_max: np.ndarray, Ldot0: np.ndarray | float = 0.0) -> None:
+                 v_max: np.ndarray, Ldot0: np.ndarray | float = 0.0, sensory_noise=None,
+                 noise_seed: int = 0) -> None:
         """period, tau_fb, tau_trans in s; u_ff, kp, kd, L0 (m) broadcastable to (B, M);
-        v_max (M,) or (B, M) in m/s; Ldot0 (m/s, default 0 as in the paper)."""
+        v_max (M,) or (B, M) in m/s; Ldot0 (m/s, default 0 as in the paper). ``sensory_noise``:
+        (NoiseChannel on L as a fraction of L0, NoiseChannel on L̇ as a fraction of V_max) or None,
+        keyed on (``noise_seed``, sensing tick, muscle) — the same draws as direct mode."""
         self.n_sims = int(n_sims)
         self.n_muscles = int(n_muscles)
         self.period = float(period)
@@ -64,6 +67,10 @@ class NeuralController:
         self._sense = DelayLine(self.n_fb, (2,) + self.shape)
         self._trans = DelayLine(self.n_trans, self.shape)
         self._ready = False
+        self._spar = sensory_parameters(sensory_noise, self.period)
+        self.noise_seed = int(noise_seed)
+        self._noise_state = np.zeros((self.n_sims, 2, self.n_muscles))
+        self._tick = 0
 
     @property
     def total_delay_ticks(self) -> int:
@@ -105,11 +112,31 @@ class NeuralController:
             raise ValueError(f"NeuralController: {name} must have shape {self.shape}, got {a.shape}")
         return a
 
-    def excitation_for_future(self, L: np.ndarray, Ldot: np.ndarray) -> np.ndarray:
+    @property
+    def noisy(self) -> bool:
+        """True when sensory noise is on."""
+        return bool(self._spar[0] > 0.0 or self._spar[3] > 0.0)
+
+    def sensed(self, L: np.ndarray, Ldot: np.ndarray, tick: int) -> tuple[np.ndarray, np.ndarray]:
+        """The sensing (B, M) of ``tick`` as perceived, with sensory noise (call ticks in order:
+        coloured noise keeps a filter state). Without noise, the inputs themselves."""
+        if not self.noisy:
+            return L, Ldot
+        out_L = np.empty(self.shape)
+        out_Ld = np.empty(self.shape)
+        for b in range(self.n_sims):
+            sensed_row(np.ascontiguousarray(L[b]), np.ascontiguousarray(Ldot[b]), self.L0[b], self.v_max[b],
+                       np.int64(self.noise_seed), int(tick), self._spar, self._noise_state[b], out_L[b], out_Ld[b])
+        return out_L, out_Ld
+
+    def excitation_for_future(self, L: np.ndarray, Ldot: np.ndarray, tick: int | None = None) -> np.ndarray:
         """Excitation (B, M) computed from the sensing (L m, L̇ m/s) of tick k; it acts at tick
-        k + n_fb + n_trans (the live node stamps it with that time). Stateless."""
+        k + n_fb + n_trans (the live node stamps it with that time). With sensory noise, pass
+        ``tick`` = k (ticks in order); without it the call is stateless."""
         L = self._check(L, "L")
         Ldot = self._check(Ldot, "Ldot")
+        if tick is not None:
+            L, Ldot = self.sensed(L, Ldot, tick)
         return feedback_excitation(L, Ldot, self.u_ff, self.kp, self.kd, self.L0, self.Ldot0, self.v_max)
 
     def initial_excitation(self, L_initial: np.ndarray) -> np.ndarray:
@@ -123,6 +150,8 @@ class NeuralController:
         L = self._check(L_initial, "L_initial")
         self._sense.reset(np.stack([L, np.zeros(self.shape)]))
         self._trans.reset(self.initial_excitation(L))
+        self._noise_state[:] = 0.0
+        self._tick = 0
         self._ready = True
 
     def step(self, L: np.ndarray, Ldot: np.ndarray) -> np.ndarray:
@@ -132,6 +161,8 @@ class NeuralController:
             raise RuntimeError("NeuralController.step called before reset(L_initial)")
         L = self._check(L, "L")
         Ldot = self._check(Ldot, "Ldot")
+        L, Ldot = self.sensed(L, Ldot, self._tick)
+        self._tick += 1
         delayed = self._sense.push(np.stack([L, Ldot]))
         e = self.excitation_for_future(delayed[0], delayed[1])
         return self._trans.push(e)

@@ -38,6 +38,7 @@ from .errors import ModelError
 from .limits import LimitForces
 from .model import JOINT_NAMES, PELVIS_NAMES, StanceModel
 from .muscles import MillardMuscles, MuscleParams
+from .noise import MOTOR_MODES, NoiseChannel, check_seed
 from .timing import ticks
 
 COM_FAIL_HEIGHT = tick.COM_FAIL_HEIGHT
@@ -126,6 +127,12 @@ class Plant:
             simulation always stops.
         newton_iters: Newton steps of the fibre solve before its convergence check (see
             :class:`stance_sim.muscles.MillardMuscles`).
+        motor_noise: noise on the excitation as it acts (:class:`stance_sim.noise.NoiseChannel`,
+            SD in excitation units; ``motor_noise_mode`` 'additive' or 'multiplicative' (SD
+            relative to the signal)), keyed on (``noise_seed``, tick, muscle).
+
+    Perturbations: :meth:`set_pushes` (forces on a body over a time window, per simulation) and
+    :meth:`set_ground_track` (support-surface translation).
     """
 
     def __init__(
@@ -143,6 +150,9 @@ class Plant:
         limit_forces: bool | None = None,
         freeze_failed: bool = True,
         newton_iters: int | None = None,
+        motor_noise: NoiseChannel | None = None,
+        motor_noise_mode: str = "additive",
+        noise_seed: int = 0,
     ) -> None:
         if n_sims < 1:
             raise ValueError(f"n_sims must be >= 1, got {n_sims}")
@@ -244,9 +254,18 @@ class Plant:
         self._dptrs = np.array([d._address for d in self.data], dtype=np.int64)
         self._mptr = int(mjm._address)
         self.freeze_failed = bool(freeze_failed)
-        #: perturbations (see stance_sim.tick): pushes (P, 6) and a support-surface track (N, 2)
-        self.push = np.zeros((0, 6))
+        #: perturbations (see stance_sim.tick): pushes (B, P, 6) and a support-surface track (N, 2)
+        self.push = np.zeros((B, 0, 6))
         self.ground = np.zeros((0, 2))
+        if motor_noise_mode not in MOTOR_MODES:
+            raise ValueError(f"motor_noise_mode must be one of {MOTOR_MODES}, got {motor_noise_mode!r}")
+        self.motor_noise = motor_noise or NoiseChannel()
+        self.motor_noise_mode = motor_noise_mode
+        self.noise_seed = check_seed(noise_seed)
+        par = np.concatenate([self.motor_noise.packed(self.control_period),
+                              [float(MOTOR_MODES.index(motor_noise_mode))]])
+        #: (seed, [sd, a, b, mode], filter state (B, M)) of the motor noise (stance_sim.tick)
+        self.motor = (np.int64(self.noise_seed), par, np.zeros((B, M)))
         self.time = 0.0
         self._k = 0
         self._last_sensing: Sensing | None = None
@@ -346,6 +365,7 @@ class Plant:
         self.exc[:] = self.act
         self.status[:] = 0
         self.steps[:] = 0
+        self.motor[2][:] = 0.0
         rows = np.arange(self.n_sims, dtype=np.int64)
         if self.backend == "numba":
             tick.settle_rows(rows, self._addrs, self.layout(), self.act, self.fib, self.ft, self.sph, self.wr,
@@ -357,6 +377,43 @@ class Plant:
         self._reset_done = True
         self._last_sensing = self._sensing()
         return self._last_sensing
+
+    def body_id(self, name: str) -> int:
+        """MuJoCo body id of ``name`` (ValueError naming the bodies when unknown)."""
+        i = mujoco.mj_name2id(self.mj_model, mujoco.mjtObj.mjOBJ_BODY, name)
+        if i < 0:
+            names = [self.mj_model.body(k).name for k in range(1, self.mj_model.nbody)]
+            raise ValueError(f"no body {name!r} in the model (bodies: {names})")
+        return int(i)
+
+    def set_pushes(self, pushes) -> None:
+        """Forces on bodies over time windows, per simulation: ``pushes[b]`` is a list of
+        (body name, force x N (+ anterior), force z N (+ up), start s, duration s). The force acts
+        through the body's CoM on the physics steps that start in [start, start + duration)."""
+        if len(pushes) != self.n_sims:
+            raise ValueError(f"set_pushes: need one list per simulation ({self.n_sims}), got {len(pushes)}")
+        P = max((len(p) for p in pushes), default=0)
+        arr = np.zeros((self.n_sims, P, 6))
+        for b, rows in enumerate(pushes):
+            for i, (body, fx, fz, start, duration) in enumerate(rows):
+                if not all(np.isfinite(v) for v in (fx, fz, start, duration)) or start < 0 or duration < 0:
+                    raise ValueError(f"push {i} of simulation {b}: forces must be finite, start and duration >= 0 s")
+                first = round(start / self.dt)
+                arr[b, i] = (self.body_id(body), fx, 0.0, fz, first, first + round(duration / self.dt))
+            arr[b, len(rows):, 4:] = -1.0   # unused rows never act
+        self.push = arr
+
+    def set_ground_track(self, x: np.ndarray | None) -> None:
+        """Support-surface x position (m, + anterior) at every physics step from reset (None: a
+        still floor). Its velocity (backward difference) makes the feet's slip relative."""
+        if x is None:
+            self.ground = np.zeros((0, 2))
+            return
+        x = np.asarray(x, dtype=float).ravel()
+        if x.size < 1 or not np.isfinite(x).all():
+            raise ValueError("set_ground_track: x must be a non-empty finite array of positions (m)")
+        v = np.concatenate([[0.0], np.diff(x) / self.dt])
+        self.ground = np.ascontiguousarray(np.stack([x, v], axis=1))
 
     def _weight_bearing_drop(self) -> np.ndarray:
         """Vertical drop dz (B,) m after which the resting spheres' normal forces sum to the weight.
@@ -402,8 +459,8 @@ class Plant:
             self._reference.step(rows, u, self._sense_buf)
             return
         layout = self.layout_cached
-        args = (self._mptr, self._dptrs, self._addrs, layout) + self.state_arrays() + (u, self.push, self.ground,
-                                                                                       self._sense_buf)
+        args = (self._mptr, self._dptrs, self._addrs, layout) + self.state_arrays() + (
+            u, self.push, self.ground, self.motor, self._sense_buf)
         n = min(self.nthread, rows.size)
         if n <= 1:
             tick.step_rows(rows, *args)

@@ -15,6 +15,7 @@ from . import tick
 from .activation import activation_step
 from .constants import ACTIVATION_MIN
 from .contact import PlantContact
+from .noise import STREAM_MOTOR, noise_row
 from .vec import cross, point_velocity
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -79,7 +80,7 @@ class ReferencePhysics:
         d.xfrc_applied[:] = 0.0
         d.xfrc_applied[p._foot_body_ids] = p.wr[b]
         n = int(p.steps[b])
-        for body, fx, fy, fz, first, end in p.push:
+        for body, fx, fy, fz, first, end in p.push[b]:
             if first <= n < end:
                 d.xfrc_applied[int(body), :3] += (fx, fy, fz)
 
@@ -93,6 +94,11 @@ class ReferencePhysics:
         p = self.p
         for b in (int(r) for r in rows):
             p.exc[b] = np.where(np.isfinite(u[b]), u[b], ACTIVATION_MIN)
+            seed, par, state = p.motor
+            if par[0] > 0.0:
+                n_u = np.empty(p.n_muscles)
+                noise_row(seed, int(p.steps[b]) // p.substeps, STREAM_MOTOR, par[1], par[2], state[b], n_u)
+                p.exc[b] = p.exc[b] + par[0] * n_u if par[3] == 0.0 else p.exc[b] * (1.0 + par[0] * n_u)
             diverged = False
             for _ in range(p.substeps):
                 self._apply_forces(b)

@@ -30,15 +30,18 @@ Arrays of the plant (see :class:`stance_sim.plant.Plant`), B simulations:
   steps (B,)        int64: physics steps since reset
 
 ``layout`` is the tuple of :meth:`stance_sim.plant.Plant.layout` (model constants and indices).
-Perturbations (``push`` (P, 6): body id, force x/y/z N, first and end physics step; ``ground``
-(N, 2): support-surface x position m and velocity m/s per physics step) are optional: empty
-arrays mean none, and then the arithmetic is exactly the unperturbed one.
+Perturbations (``push`` (B, P, 6): per simulation, body id, force x/y/z N, first and end physics
+step; ``ground`` (N, 2): support-surface x position m and velocity m/s per physics step) are
+optional: empty arrays mean none, and then the arithmetic is exactly the unperturbed one.
+Motor noise (``motor`` = (seed, [sd, a, b, mode], state (B, M))) is added to the tick's
+excitation before it acts, keyed on (seed, tick, muscle) (:mod:`stance_sim.noise`): additive
+(mode 0) u + sd·n or scaled (mode 1) u·(1 + sd·n); sd = 0 adds nothing.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from . import kernels, mjc
+from . import kernels, mjc, noise
 from .kernels import jit
 
 #: CoM height below which the model has collapsed (paper, "Variable design"), m.
@@ -98,7 +101,7 @@ def contact_update(b, layout, views, sph, wr, steps, ground, g6):
 
 
 @jit
-def plant_tick(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, status, steps, u, push, ground):
+def plant_tick(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, status, steps, u, push, ground, motor):
     """Advance simulation b by one control tick with excitation u (M,) held (see module docstring).
 
     A non-finite excitation entry acts as the activation floor. Returns True while the simulation
@@ -112,6 +115,15 @@ def plant_tick(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, status
     for j in range(M):
         uj = u[j]
         exc[b, j] = uj if np.isfinite(uj) else a_min
+    m_seed, m_par, m_state = motor
+    if m_par[0] > 0.0:
+        n_u = np.empty(M)
+        noise.noise_row(m_seed, steps[b] // idim[_NSUB], noise.STREAM_MOTOR, m_par[1], m_par[2], m_state[b], n_u)
+        for j in range(M):
+            if m_par[3] == 0.0:
+                exc[b, j] = exc[b, j] + m_par[0] * n_u[j]
+            else:
+                exc[b, j] = exc[b, j] * (1.0 + m_par[0] * n_u[j])
     L = np.empty(M)
     Ld = np.empty(M)
     x_new = np.empty(M)
@@ -131,11 +143,12 @@ def plant_tick(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, status
             o = 6 * foot_bodies[f]
             for c in range(6):
                 xfrc[o + c] = wr[b, f, c]
-        for p in range(push.shape[0]):
-            if push[p, 4] <= n < push[p, 5]:
-                o = 6 * int(push[p, 0])
+        pb = push[b]
+        for p in range(pb.shape[0]):
+            if pb[p, 4] <= n < pb[p, 5]:
+                o = 6 * int(pb[p, 0])
                 for c in range(3):   # a force through the body's CoM (xfrc: force, then torque)
-                    xfrc[o + c] += push[p, 1 + c]
+                    xfrc[o + c] += pb[p, 1 + c]
         # 2.–3. integrate, then the position/velocity stage of the new state
         mjc.mj_step2(m_ptr, d_ptr)
         mjc.mj_step1(m_ptr, d_ptr)
@@ -278,13 +291,13 @@ def sense_width(n_muscles: int, n_coords: int = 10) -> int:
 
 @jit
 def step_rows(rows, m_ptr, d_ptrs, addrs, layout, act, exc, fib, ft, sph, wr, status, steps, u, push, ground,
-              sense_out):
+              motor, sense_out):
     """One control tick for the simulations ``rows`` (each with its row of u (B, M)), then their
     sensing rows into sense_out (B, K). Rows are independent: any split over threads is exact."""
     for r in range(rows.shape[0]):
         b = rows[r]
         plant_tick(b, m_ptr, d_ptrs[b], addrs[b], layout, act, exc, fib, ft, sph, wr, status, steps, u[b],
-                   push, ground)
+                   push, ground, motor)
     for r in range(rows.shape[0]):
         b = rows[r]
         sense_row(b, addrs[b], layout, sph, sense_out[b])
