@@ -19,7 +19,7 @@ def model():
     return gc.model()
 
 
-def _rows(model, factors):
+def _rows(model, factors, window=None):
     """Episode rows of the shipped preset with its gains scaled by each factor (B = len(factors))."""
     from stance_controller.episode import EpisodeConfig
     from stance_optimizer.kernels import pack_episode_header, pack_episode_rows
@@ -28,7 +28,8 @@ def _rows(model, factors):
     spec, p = gc.episode_spec(model, default_preset_path())
     rows = np.repeat(pack_episode_rows(spec), len(factors), axis=0)
     rows[:, 154:294] *= np.repeat(np.asarray(factors, float), 140).reshape(len(factors), 140)
-    header = pack_episode_header(EpisodeConfig(duration=DURATION, tau_fb=p.tau_fb, tau_trans=p.tau_trans))
+    header = pack_episode_header(EpisodeConfig(duration=DURATION, tau_fb=p.tau_fb, tau_trans=p.tau_trans,
+                                               activation_window=window))
     return header, rows
 
 
@@ -38,7 +39,7 @@ def test_two_namespaced_graphs_match_direct_mode_bit_for_bit(ros_domain, model):
     from stance_optimizer.graph_backend import GraphBackend, LocalGraphs
     from stance_optimizer.kernels import unpack_episode_results
 
-    header, rows = _rows(model, [1.0, 0.02, 3.0, 1.0])
+    header, rows = _rows(model, [1.0, 0.02, 3.0, 1.0], window=(0.1, DURATION))
     ref = unpack_episode_results(*DirectBackend(nthread=1).run("episode", header, rows))
     with LocalGraphs(2) as graphs, GraphBackend(graphs.namespaces, model) as backend:
         res = unpack_episode_results(*backend.run("episode", header, rows))
@@ -55,6 +56,18 @@ def test_two_namespaced_graphs_match_direct_mode_bit_for_bit(ros_domain, model):
     np.testing.assert_array_equal(res.j_stability, ref.j_stability)
     np.testing.assert_array_equal(gain_cost(res.j_fail, res.j_stability), gain_cost(ref.j_fail, ref.j_stability))
     np.testing.assert_array_equal(res.final_posture, ref.final_posture)
+    # the Eq 15 window mean (the joint stage's EMG columns) as direct mode sums it
+    np.testing.assert_array_equal(res.mean_activation, ref.mean_activation)
+    assert np.isfinite(ref.mean_activation[0]).all()
+
+
+def test_plant_window_ticks_are_direct_modes():
+    from stance_controller.episode import window_ticks as direct
+    from stance_sim.plant_node import window_ticks as node
+
+    for window, n, per in [((0.1, 0.3), 300, 0.001), ((2.5, 5.0), 5000, 0.001), ((0.0, 0.0015), 2, 0.001),
+                           ((0.0999, 0.2001), 400, 0.0005), (None, 10, 0.001), ((3.0, 4.0), 1000, 0.001)]:
+        assert node(window, n, per) == direct(window, n, per), (window, n, per)
 
 
 def test_pd_controller_keeps_the_contract_and_refusals_name_the_parameter(ros_domain, model):
@@ -103,3 +116,39 @@ def test_stance_optimize_gains_backend_graph_gives_direct_modes_J(tmp_path, ros_
         np.testing.assert_array_equal(g.x, d.x)
         np.testing.assert_array_equal(g.j, d.j)
         np.testing.assert_array_equal(g.info["t_fail"], d.info["t_fail"])
+
+
+def test_stance_optimize_joint_backend_graph_gives_direct_modes_J(tmp_path, ros_domain):
+    """The joint stage (u_ff and gains together, Eq 15 window means in its cost) through the graph:
+    the same candidates, J and window means as direct mode, bit for bit."""
+    from stance_optimizer import checkpoint, cli
+    from stance_sim.preset import default_preset_path
+
+    hist = {}
+    for backend in ("direct", "graph"):
+        run = tmp_path / backend
+        argv = ["joint", "--out", str(run), "--backend", backend, "--graphs", "2", "--popsize", "4",
+                "--stages", "0.2", "--stage-generations", "1", "--stage-sigmas", "0.3",
+                "--validate-durations", "0.3", "--validate-top", "1", "--no-preset", "--quiet",
+                "--seed-preset", str(default_preset_path())]
+        assert cli.main(argv) == 0
+        (ck,) = run.glob("joint_*_stage0.pkl")
+        hist[backend] = checkpoint.load(ck)["history"]
+    (g,), (d,) = hist["graph"], hist["direct"]
+    np.testing.assert_array_equal(g.x, d.x)
+    np.testing.assert_array_equal(g.j, d.j)
+    np.testing.assert_array_equal(g.info["mean_activation"], d.info["mean_activation"])
+    assert np.isfinite(d.info["mean_activation"]).all(axis=1).any() and len(set(d.j.tolist())) > 1
+
+
+def test_a_graph_that_dies_is_reported_not_waited_for(ros_domain):
+    from stance_optimizer.graph_backend import GraphBackendError, GraphEpisodes, Job, LocalGraphs
+
+    with LocalGraphs(1, controller="pd") as graphs, \
+            GraphEpisodes(graphs.namespaces, controller="stance_pd_controller", alive=graphs.check) as ep:
+        ep.wait_ready()
+        graphs.procs[0].kill()                       # the plant
+        graphs.procs[0].wait(timeout=10)
+        with pytest.raises(GraphBackendError, match="exited"):
+            ep.run([Job({"duration": 0.2}, {"kp": 1.0})])
+        assert all(s.stage == "idle" for s in ep.slots)

@@ -10,6 +10,8 @@ import json
 import pathlib
 import sys
 
+from stance_sim.contract import SIDES
+
 from .bagio import BagFormatError, read_recording
 from .jsonutil import dumps
 from .metrics import DEFAULT_WINDOW
@@ -20,7 +22,7 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--window", nargs=2, type=float, metavar=("T0", "T1"), default=list(DEFAULT_WINDOW),
                    help="analysis window in s of sim time (default 30 60, Jiang 2016 Table 4)")
     p.add_argument("--whole", action="store_true", help="use the whole recording as the window")
-    p.add_argument("--side", choices=["r", "l", "both"], default="r", help="side for joints and muscles")
+    p.add_argument("--side", choices=SIDES, default="r", help="side for joints and muscles")
     p.add_argument("--emg-ranges", help="YAML of EMG reference ranges (default: the shipped, sourced bounds)")
 
 

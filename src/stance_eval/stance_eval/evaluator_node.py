@@ -26,6 +26,8 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
+from stance_sim.contract import SIDES
+
 from . import emg
 from .bagio import StanceRecording, Stream
 from .evaluate import evaluate
@@ -73,7 +75,7 @@ class EvaluatorNode(Node):
             raise ValueError(f"window: must be two numbers [t0, t1] in s, got {w!r}") from None
         if len(w) != 2 or not all(math.isfinite(x) for x in w) or w[0] < 0 or not w[0] < w[1]:
             raise ValueError(f"window: must be [t0, t1] s with 0 <= t0 < t1, got {w!r}")
-        if v["side"] not in ("r", "l", "both"):
+        if v["side"] not in SIDES:
             raise ValueError(f"side: must be 'r', 'l' or 'both', got {v['side']!r}")
         path = v["emg_ranges"]
         if not isinstance(path, str):

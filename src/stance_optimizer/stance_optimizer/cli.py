@@ -19,6 +19,8 @@ from typing import Any
 
 import numpy as np
 
+from stance_sim.contract import MUSCLE_SETS
+
 from .cma_loop import CmaSettings
 
 
@@ -47,7 +49,7 @@ def _parser() -> argparse.ArgumentParser:
                     help="--backend graph: the controller's node name (its parameter services)")
     ap.add_argument("--nthread", type=int, default=None, help="threads of the batched plant")
     ap.add_argument("--model", default=None, help="model card (default models/stance70.yaml)")
-    ap.add_argument("--muscle-set", default="gait2392", choices=("gait2392", "toy"))
+    ap.add_argument("--muscle-set", default="gait2392", choices=MUSCLE_SETS)
     ap.add_argument("--quiet", action="store_true")
     g = ap.add_argument_group("posture")
     g.add_argument("--w-static", type=float, default=1e4, help="Eq 6 weight of J_static, 1/m² (paper 1e4)")
@@ -134,7 +136,8 @@ def _backend(args: argparse.Namespace):
         params = {"muscle_set": args.muscle_set} if args.graph_controller == "neural" else {}
         plant = {"muscle_set": args.muscle_set, **({"model": args.model} if args.model else {})}
         with LocalGraphs(args.graphs, args.graph_controller, plant_params=plant, controller_params=params) as graphs, \
-                GraphBackend(graphs.namespaces, model, controller=args.graph_controller_node) as backend:
+                GraphBackend(graphs.namespaces, model, controller=args.graph_controller_node,
+                             alive=graphs.check) as backend:
             yield backend
         return
     if kind == "direct":

@@ -42,7 +42,7 @@ import subprocess
 import sys
 import time
 from dataclasses import dataclass, field
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -128,10 +128,11 @@ class GraphEpisodes:
 
     controller: the controller node's name inside each namespace (``stance_controller``,
     ``stance_pd_controller`` or your node's). timeout: wall s per service call and per episode
-    (the plant's own ``excitation_timeout`` ends a stuck episode before that)."""
+    (the plant's own ``excitation_timeout`` ends a stuck episode before that). alive: called about
+    every 0.5 s while waiting; it raises when a graph is gone (``LocalGraphs.check``)."""
 
     def __init__(self, namespaces: Sequence[str], controller: str = C.CONTROLLER_NODE,
-                 context=None, timeout: float = 600.0) -> None:
+                 context=None, timeout: float = 600.0, alive: Callable[[], None] | None = None) -> None:
         import rclpy
 
         from stance_sim import ros_common as rc
@@ -151,6 +152,7 @@ class GraphEpisodes:
         self.ex = rc.make_executor(context, "single")
         self.ex.add_node(self.node)
         self.timeout = float(timeout)
+        self.alive = alive
         self.slots = [_Slot(self.node, ns, controller) for ns in self.namespaces]
         self.episodes = 0
 
@@ -161,6 +163,8 @@ class GraphEpisodes:
             missing = [c.srv_name for s in self.slots for c in s.clients() if not c.service_is_ready()]
             if not missing:
                 return
+            if self.alive is not None:
+                self.alive()
             self.ex.spin_once(timeout_sec=0.05)
         raise GraphBackendError(f"services not available within {timeout:g} s: {missing[:4]}")
 
@@ -215,8 +219,17 @@ class GraphEpisodes:
                        values=dict(st))
 
     def run(self, jobs: Sequence[Job]) -> list[Outcome]:
-        """Run every job once; outcomes in job order (each depends on its job only)."""
-        jobs = list(jobs)
+        """Run every job once; outcomes in job order (each depends on its job only). On an error
+        (GraphBackendError naming the graph) the graphs are left free for the next call."""
+        try:
+            return self._run(list(jobs))
+        except BaseException:
+            for slot in self.slots:
+                slot.stage, slot.job, slot.future = "idle", None, None
+            raise
+
+    def _run(self, jobs: list[Job]) -> list[Outcome]:
+        last_check = time.monotonic()
         out: list[Outcome | None] = [None] * len(jobs)
         todo = list(range(len(jobs)))
         while any(o is None for o in out):
@@ -237,6 +250,9 @@ class GraphEpisodes:
                     raise GraphBackendError(f"{slot.ns}: no answer in stage '{slot.stage}' within "
                                             f"{self.timeout:g} s")
             self.ex.spin_once(timeout_sec=0.01)
+            if self.alive is not None and time.monotonic() - last_check > 0.5:
+                last_check = time.monotonic()
+                self.alive()
         return out  # type: ignore[return-value]
 
     def close(self) -> None:
@@ -260,8 +276,8 @@ class GraphEpisodes:
 
 def neural_jobs(header: np.ndarray, rows: np.ndarray, model) -> list[Job]:
     """Jobs for the neural controller from packed episode rows and header (kernels.py layout);
-    ValueError naming what the graph cannot express (activation windows, custom failure spheres,
-    per-muscle values that are not per pair / per gain group)."""
+    ValueError naming what the graph cannot express (custom failure spheres, per-muscle values that
+    are not per pair / per gain group)."""
     from stance_controller.gains import GAIN_NAMES, group_indices
     from stance_sim.model import JOINT_NAMES
 
@@ -271,9 +287,6 @@ def neural_jobs(header: np.ndarray, rows: np.ndarray, model) -> list[Job]:
     if muscle_set != model.muscle_set:
         raise ValueError(f"graph backend: rows are for muscle set {muscle_set!r}, the graphs run "
                          f"{model.muscle_set!r}")
-    if kw["activation_window"] is not None:
-        raise ValueError("graph backend: activation windows (the u_ff search) are not reported by "
-                         "the plant's status; use direct mode or the workers")
     if kw["failure_spheres_code"] != -1:
         raise ValueError("graph backend: only the plant's default failure spheres (heel and toe)")
     if kw["limit_forces"] is True:
@@ -285,7 +298,8 @@ def neural_jobs(header: np.ndarray, rows: np.ndarray, model) -> list[Job]:
     plant_common = {"preset": "", "autostart": False, "duration": kw["duration"],
                     "timestep": kw["dt"], "control_period": kw["control_period"],
                     "tendon": kw["tendon"], "stop_on_failure": kw["stop_on_failure"],
-                    "limit_forces": kw["limit_forces"] is None, "muscle_set": muscle_set}
+                    "limit_forces": kw["limit_forces"] is None, "muscle_set": muscle_set,
+                    "activation_window": list(kw["activation_window"] or (0.0, 0.0))}
     jobs = []
     for b in range(rows.shape[0]):
         u_pairs = f["u_ff"][b, pair_first]
@@ -307,7 +321,8 @@ def neural_jobs(header: np.ndarray, rows: np.ndarray, model) -> list[Job]:
 
 def outcome_rows(outcomes: Sequence[Outcome], duration: float) -> tuple[np.ndarray, list[str]]:
     """Episode result rows (kernels.py layout, R = 81) from outcomes: J_fail by Eq 17 as direct
-    mode computes it; mean activation NaN (no window); final posture = the status's q."""
+    mode computes it; mean activation over the window from the status (NaN without one);
+    final posture = the status's q."""
     from stance_controller.episode import objective_terms
 
     from .kernels import EPISODE_R, N_JOINTS, N_MUSCLES
@@ -321,6 +336,8 @@ def outcome_rows(outcomes: Sequence[Outcome], duration: float) -> tuple[np.ndarr
     for i, o in enumerate(outcomes):
         if o.q.shape == (N_JOINTS,):
             out[i, 4 + N_MUSCLES:] = o.q
+        if o.values.get("mean_activation"):
+            out[i, 4:4 + N_MUSCLES] = [float(x) for x in o.values["mean_activation"].split(",")]
     return out, [o.reason for o in outcomes]
 
 
@@ -328,14 +345,15 @@ class GraphBackend:
     """A RowBackend (``run(kernel, header, rows)``) whose 'episode' kernel runs on node graphs."""
 
     def __init__(self, namespaces: Sequence[str], model=None, controller: str = C.CONTROLLER_NODE,
-                 context=None, timeout: float = 600.0, ready_timeout: float = 120.0) -> None:
+                 context=None, timeout: float = 600.0, ready_timeout: float = 120.0,
+                 alive: Callable[[], None] | None = None) -> None:
         if model is None:
             from stance_sim.model import load_model
 
             model = load_model()
         self.model = model
         self.last_outcomes: list[Outcome] = []
-        self.episodes = GraphEpisodes(namespaces, controller, context, timeout)
+        self.episodes = GraphEpisodes(namespaces, controller, context, timeout, alive)
         self.episodes.wait_ready(ready_timeout)
 
     def run(self, kernel: str, header: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, list[str]]:

@@ -38,8 +38,7 @@ N_JOINTS = 7
 EPISODE_P = 2 * N_JOINTS + 4 * N_MUSCLES
 EPISODE_H = 12
 EPISODE_R = 4 + N_MUSCLES + N_JOINTS
-TENDONS = ("compliant", "rigid")
-MUSCLE_SETS = ("gait2392", "toy")
+from stance_sim.contract import MUSCLE_SETS, TENDONS  # noqa: E402  (header codes = their positions)
 
 
 def pack_episode_rows(spec: Any) -> np.ndarray:

@@ -56,7 +56,25 @@ N_JOINTS = 7
 
 #: Parameters that take effect at the next reset (they rebuild or re-place the plant).
 RESET_PARAMS = ("model", "muscle_set", "tendon", "timestep", "control_period",
-                "initial_posture", "initial_activation", "preset")
+                "initial_posture", "initial_activation", "preset", "activation_window")
+
+
+def window_ticks(window: tuple[float, float] | None, n_ticks: int, period: float) -> tuple[int, int]:
+    """Ticks k (the state after tick k − 1) inside the Eq 15 window t1 < t_k ≤ t2 (+1e-12 s), as
+    direct mode counts them (``stance_controller.episode.window_ticks``; tested equal); (1, 0)
+    without a window."""
+    from stance_sim.plant import tick_time
+
+    if window is None:
+        return 1, 0
+    t1, t2 = window
+    k0 = max(1, int(np.floor(t1 / period)) - 1)
+    while k0 <= n_ticks and not t1 < tick_time(k0, period):
+        k0 += 1
+    k1 = min(n_ticks, int(np.ceil(t2 / period)) + 1)
+    while k1 >= k0 and not tick_time(k1, period) <= t2 + 1e-12:
+        k1 -= 1
+    return k0, k1
 
 #: Episode states reported in the status message (value 'state').
 IDLE, WAITING, RUNNING, STOPPED, ENDED = "idle", "waiting", "running", "stopped", "ended"
@@ -149,6 +167,9 @@ class PlantNode(Node):
         d("display_decimation", 1, _desc("publish fibre states, activation, joint states, CoM, "
                                          "CoP and GRF every N ticks (1 = every tick)"))
         d("status_period", 0.1, _desc("sim s between periodic status messages"))
+        d("activation_window", [0.0, 0.0], _desc("[t1, t2] sim s: the status of the ended episode "
+                                                  "carries the mean activation over t1 < t ≤ t2 (Eq 15); "
+                                                  "[0, 0] = none (at reset)"))
         d("marker_period", 0.04, _desc("sim s between RViz MarkerArrays on stance/markers "
                                        "(0 = none; built only while subscribed)"))
         d("exit_on_end", False, _desc("exit the process when the episode ends (stance-graph sets it); "
@@ -159,7 +180,7 @@ class PlantNode(Node):
         names = ("model", "muscle_set", "tendon", "limit_forces", "timestep", "control_period", "preset",
                  "initial_posture", "initial_activation", "duration", "real_time_factor",
                  "excitation_timeout", "autostart", "stop_on_failure", "display_decimation",
-                 "status_period", "exit_on_end", "marker_period")
+                 "status_period", "exit_on_end", "marker_period", "activation_window")
         v = {n: changes[n] if n in changes else self.get_parameter(n).value for n in names}
         from stance_sim.timing import ticks
 
@@ -197,6 +218,15 @@ class PlantNode(Node):
             raise ValueError(f"display_decimation: must be an integer ≥ 1, got {v['display_decimation']!r}")
         if not (math.isfinite(v["status_period"]) and v["status_period"] > 0):
             raise ValueError(f"status_period: must be > 0 s, got {v['status_period']!r}")
+        win = [float(x) for x in v["activation_window"]]
+        if len(win) != 2 or not all(math.isfinite(x) for x in win):
+            raise ValueError(f"activation_window: need [t1, t2] in sim s, got {win}")
+        if win == [0.0, 0.0]:
+            v["activation_window"] = None
+        elif not (0.0 <= win[0] < win[1] and (dur == 0 or win[1] <= dur)):
+            raise ValueError(f"activation_window: need 0 ≤ t1 < t2 ≤ duration ({dur:g} s), got {win}")
+        else:
+            v["activation_window"] = (win[0], win[1])
         if not (math.isfinite(v["marker_period"]) and v["marker_period"] >= 0):
             raise ValueError(f"marker_period: must be ≥ 0 s (0 = no markers), got {v['marker_period']!r}")
         if v["preset"]:
@@ -302,6 +332,12 @@ class PlantNode(Node):
         self.end_reason = ""
         self.state = IDLE
         self._last_status_k = -1
+        s = self._settings
+        n_ticks = round(s["duration"] / self._period_s) if s["duration"] > 0 else \
+            (int(np.ceil(s["activation_window"][1] / self._period_s)) + 1 if s["activation_window"] else 0)
+        self._k_window = window_ticks(s["activation_window"], n_ticks, self._period_s)
+        self._act_sum = np.zeros(len(self.muscle_names))
+        self._n_window = 0
 
     def _begin(self) -> None:
         """Publish s_0 (and /clock 0) once a controller listens: the controller answers it with
@@ -354,6 +390,9 @@ class PlantNode(Node):
             if running_before:
                 self._j_stab += float(np.abs(sens.q - self._q0).sum(axis=1)[0] * per_s)
             self._k += 1
+            if self._k_window[0] <= self._k <= self._k_window[1]:
+                self._act_sum += sens.activation[0]   # Eq 15, summed in tick order as direct mode
+                self._n_window += 1
             self._sensing = sens
             self._publish_tick(sens, self._k)
             if sens.failed[0] and s["stop_on_failure"]:
@@ -524,7 +563,16 @@ class PlantNode(Node):
         return {"state": self.state, "episode": str(self.episode), "time": repr(t),
                 "tick": str(self._k), "t_fail": repr(self._t_fail),
                 "j_stability": repr(self._j_stab), "rejected": str(self.rejected),
-                "q": ",".join(repr(float(x)) for x in self._sensing.q[0]) if self._sensing is not None else ""}
+                "q": ",".join(repr(float(x)) for x in self._sensing.q[0]) if self._sensing is not None else "",
+                **self._window_values()}
+
+    def _window_values(self) -> dict[str, str]:
+        """With an activation window, at the end: ``n_window`` (ticks) and ``mean_activation``
+        (70 values, model order, comma-separated; nan when no tick fell in the window)."""
+        if self.state != ENDED or self._settings["activation_window"] is None:
+            return {}
+        mean = self._act_sum / max(self._n_window, 1) if self._n_window else np.full(self._act_sum.shape, np.nan)
+        return {"n_window": str(self._n_window), "mean_activation": ",".join(repr(float(x)) for x in mean)}
 
     def result(self) -> dict:
         """The episode outcome: episode, reason ('' = stood / completed), level, time (s),
