@@ -10,6 +10,11 @@ block their writer for 1.5 wall s at 0.5 s of sim time (about 700 ticks at this 
 speed, under the plant's 1000-deep publisher history). The graph's recorder (default queue)
 must hold every tick the plant stepped; a second recorder with the old depth 100 records the
 same run and must lose ticks and report exactly as many as its bag lacks.
+
+/clock is held to a weaker standard: the plant publishes it keeping only 10 messages
+(stance_sim.contract.QOS_CLOCK), so on a loaded machine ticks of /clock can be lost before they
+reach any subscriber (a 60 s run here lost 195 while every data topic was complete). The
+recorder must then count exactly those, never lose more silently.
 """
 from __future__ import annotations
 
@@ -35,6 +40,7 @@ PRESET = REPO / "models" / "presets" / "default.yaml"
 DURATION = 1.5          # s of sim time
 STALL = ("0.5", "1.5")  # at sim time 0.5 s, block the writer 1.5 wall s
 PER_TICK = [t for t in CONTRACT_TOPICS if t not in ("/stance/status", "/stance/excitation")]
+DATA = [t for t in PER_TICK if t != "/clock"]
 
 
 def _stamps(bag: pathlib.Path) -> dict[str, np.ndarray]:
@@ -72,23 +78,24 @@ def test_stalled_writer_loses_nothing_and_old_queue_loss_is_counted(tmp_path, ro
         rec_b.send_signal(2)
         out_b, _ = rec_b.communicate(timeout=60)
 
-    # the graph's recorder: every tick 0 … ticks on every per-tick topic, no gap reported
+    # the graph's recorder: every tick 0 … ticks on every data topic, no gap reported
     stamps = _stamps(bag)
     grid = np.arange(ticks + 1) * 1_000_000
-    for t in PER_TICK:
+    for t in DATA:
         np.testing.assert_array_equal(np.unique(stamps[t]), grid, err_msg=t)
         # once each; s_0 may come more than once (the plant re-sends it until the controller answers)
         assert np.count_nonzero(stamps[t]) == ticks, (t, len(stamps[t]))
-    meta = bagio.read_metadata(bag)
-    assert json.loads(meta["custom_data"]["stance_record.missing"]) == {t: 0 for t in CONTRACT_TOPICS
-                                                                        if t != "/stance/status"}
-    assert "no messages lost" in proc.stdout + proc.stderr
+    reported = json.loads(bagio.read_metadata(bag)["custom_data"]["stance_record.missing"])
+    clock = np.unique(stamps["/clock"])
+    assert reported == {t: 0 for t in CONTRACT_TOPICS if t not in ("/stance/status", "/clock")} | \
+        {"/clock": int(ticks + 1 - len(clock))}, reported
+    assert clock[0] == 0 and clock[-1] == grid[-1]
 
     # the depth-100 recorder of the same run: ticks lost, and its count equals its bag's holes
     assert rec_b.returncode == 0, out_b[-2000:]
     small_stamps = _stamps(small)
     holes = {}
-    for t in PER_TICK:
+    for t in PER_TICK:     # /clock included: whatever the reason, the count must match the bag
         s = np.unique(small_stamps[t])
         holes[t] = int((s[-1] - s[0]) // 1_000_000 + 1 - len(s))
     assert sum(holes.values()) > 0, ("the stall did not overflow a 100-deep queue: the test shows nothing",

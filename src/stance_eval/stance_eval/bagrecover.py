@@ -22,6 +22,7 @@ Every failure is a :class:`BagRecoveryError` naming the file and what is wrong w
 from __future__ import annotations
 
 import dataclasses
+import mmap
 import pathlib
 import sqlite3
 import struct
@@ -41,7 +42,8 @@ class BagRecoveryError(ValueError):
 @dataclasses.dataclass
 class Recovery:
     """What a scan found: topics (topic → 'pkg/msg/Type'), messages in file order
-    (topic, msgtype, bag timestamp ns, serialized CDR), and how complete the file was."""
+    (topic, msgtype, bag timestamp ns, serialized CDR as a bytes-like view into the mapped file),
+    and how complete the file was."""
 
     path: pathlib.Path
     topics: dict[str, str]
@@ -89,7 +91,7 @@ def _string(b: bytes, o: int) -> tuple[str, int]:
     n = _u32(b, o)
     if o + 4 + n > len(b):
         raise ValueError("string runs past its record")
-    return b[o + 4:o + 4 + n].decode("utf-8"), o + 4 + n
+    return bytes(b[o + 4:o + 4 + n]).decode("utf-8"), o + 4 + n
 
 
 def _decompress(data: bytes, compression: str, size: int) -> bytes:
@@ -151,17 +153,20 @@ class _McapState:
             if cid not in self.channels:
                 raise ValueError(f"message on channel {cid}, which was not defined before it")
             topic, msgtype = self.channels[cid]
-            self.messages.append((topic, msgtype, _u64(rec, 6), bytes(rec[22:])))
+            self.messages.append((topic, msgtype, _u64(rec, 6), rec[22:]))
 
 
 def scan_mcap(path: pathlib.Path) -> Recovery:
     """Every message of the complete records of an MCAP file, indexed or not, cut or not."""
     path = pathlib.Path(path)
     try:
-        buf = path.read_bytes()
-    except OSError as exc:
-        raise BagRecoveryError(f"{path}: cannot read: {exc.strerror}") from exc
-    if len(buf) < 8 or buf[:8] != MCAP_MAGIC:
+        with open(path, "rb") as f:
+            size = path.stat().st_size
+            # mapped, not read: the messages are views into the file (no copy of a large bag)
+            buf = memoryview(mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ)) if size else memoryview(b"")
+    except (OSError, ValueError) as exc:
+        raise BagRecoveryError(f"{path}: cannot read: {getattr(exc, 'strerror', None) or exc}") from exc
+    if len(buf) < 8 or bytes(buf[:8]) != MCAP_MAGIC:
         raise BagRecoveryError(f"{path}: not an MCAP file (it does not start with the MCAP magic bytes)")
     st = _McapState()
     chunks = 0
@@ -191,7 +196,7 @@ def scan_mcap(path: pathlib.Path) -> Recovery:
                 st.record(buf, op, s, e)
             elif op in (_OP_DATA_END, _OP_FOOTER):
                 last = e
-                complete = op == _OP_FOOTER or buf[-8:] == MCAP_MAGIC
+                complete = op == _OP_FOOTER or bytes(buf[-8:]) == MCAP_MAGIC
                 break
             last = e
         else:

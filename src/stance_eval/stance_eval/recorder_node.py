@@ -13,6 +13,10 @@ minimum, stance_eval.topics.qos_for) overflowed for three ticks in a 60 s run. T
 offered-QoS metadata is taken from the publishers seen when a topic's first message arrives (so
 `ros2 bag play` re-offers what the plant offered).
 
+Executor: rclpy's EventsExecutor (STANCE_EXECUTOR=single for the SingleThreadedExecutor); it
+costs 2.45x less CPU per message (bench/bench_recorder.py), which the writer needs to keep up
+with the plant on a loaded machine.
+
 Nothing lost unnoticed: every per-tick stream is checked against its stamp grid
 (stance_eval.gaps); samples missing between an episode's first and last one, messages that DDS
 reports lost, and messages dropped without a /clock are counted, logged as they happen, written
@@ -391,7 +395,7 @@ def main(argv: list[str] | None = None) -> int:
                                          discover=False if args.no_discover else None,
                                          queue_depth=args.queue_depth, flush_period=args.flush_period,
                                          stall=tuple(args.fault_stall) if args.fault_stall else None),
-                    ["stance-record", *ros_args], executor="single", body=body,
+                    ["stance-record", *ros_args], body=body,
                     on_signal=on_signal, finish=finish)
 
 
