@@ -177,3 +177,21 @@ def test_worker_optimizer_graph_nodes(ros_domain):
         _check(mon.node, mon.ex, None)
     finally:
         mon.close()
+
+
+
+def test_graph_backend_node(ros_domain):
+    """The optimizer's graph client, on a graph in the root namespace: its subscription is in the
+    tables (its clients are other nodes' services, listed there with it as the client)."""
+    from stance_optimizer.graph_backend import GraphEpisodes
+
+    with ros_context(ros_domain) as (ctx, ex):
+        ep = GraphEpisodes(["/"], context=ctx)
+        try:
+            _check(ep.node, ep.ex, None, label="stance_graph_backend_<pid>")
+            clients = {c for c, _ in ep.node.get_client_names_and_types_by_node(ep.node.get_name(), "/")}
+            services = readme_services()
+            for srv in ("/stance/plant/reset", "/stance/plant/start"):
+                assert srv in clients and "`stance_graph_backend_<pid>`" in services[srv][2], (srv, clients)
+        finally:
+            ep.close()
