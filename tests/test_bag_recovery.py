@@ -165,3 +165,17 @@ def test_replay_of_cut_bag_publishes_what_was_recovered(bag, tmp_path, ros_domai
         n = replay(node, cut, rate=0.0, discovery_wait=0.0, warn=warnings.append)
     assert 0 < n == expected < T * 6
     assert len(warnings) == 1 and "recovered" in warnings[0] and "complete chunks" in warnings[0]
+
+
+@pytest.mark.ros
+def test_replay_command_refuses_garbage_in_one_line(tmp_path, ros_domain):
+    import subprocess
+    import sys
+    d = tmp_path / "junk"
+    d.mkdir()
+    (d / "junk.mcap").write_bytes(np.random.default_rng(2).bytes(3000))
+    p = subprocess.run([sys.executable, "-m", "stance_eval.replay", str(d)], capture_output=True, text=True,
+                       timeout=60)
+    lines = [ln for ln in (p.stdout + p.stderr).splitlines() if ln.strip()]
+    assert p.returncode == 2 and len(lines) == 1 and "Traceback" not in p.stderr, (p.returncode, lines)
+    assert str(d / "junk.mcap") in lines[0] and "not an MCAP file" in lines[0]

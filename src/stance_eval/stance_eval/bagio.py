@@ -157,7 +157,8 @@ class BagSource:
         try:
             self._scans = [scan_storage(f) for f in files]
         except BagRecoveryError as exc:
-            raise BagFormatError(f"{exc} [{why}]") from exc
+            indexed = self.path.is_dir() and (self.path / "metadata.yaml").exists()
+            raise BagFormatError(f"{exc} [rosbags: {why}]" if indexed else str(exc)) from exc
         for r in self._scans:
             self.topics.update(r.topics)
         self.recovered = f"{why}; " + "; ".join(r.summary() for r in self._scans)
