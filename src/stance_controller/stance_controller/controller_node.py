@@ -62,6 +62,18 @@ class ControllerConfig:
         post = pm.validate_posture(_group(values, "objective_posture."), "objective_posture")
         self.objective_posture = np.array([post[j] for j in pm.JOINT_NAMES])
         self.n_delay = ticks(self.tau_fb, per) + ticks(self.tau_trans, per)
+        from stance_sim.noise import NoiseChannel, check_seed
+
+        cut = values.get("noise_cutoff_hz", 0.0)
+        try:   # sensory noise: SD of L as a fraction of L0, of L̇ as a fraction of V_max
+            self.sensory_noise = (NoiseChannel(float(values.get("sensory_noise", 0.0)), float(cut)),
+                                  NoiseChannel(float(values.get("sensory_velocity_noise", 0.0)), float(cut)))
+        except ValueError as exc:
+            raise ValueError(f"sensory_noise / sensory_velocity_noise / noise_cutoff_hz: {exc}") from None
+        try:
+            self.noise_seed = check_seed(values.get("noise_seed", 0))
+        except ValueError as exc:
+            raise ValueError(f"noise_seed: {exc}") from None
 
 
 def _group(values: dict, prefix: str) -> dict:
@@ -112,16 +124,19 @@ class ControllerNode(Node):
             description="preset YAML path or shipped preset name ('default'); setting it loads all "
                         "its values; '' = zeros"))
         preset = self.get_parameter("preset").value
-        base = {"control_period": 0.001, "tau_fb": 0.04, "tau_trans": 0.04}
+        base = {"control_period": 0.001, "tau_fb": 0.04, "tau_trans": 0.04, "sensory_noise": 0.0,
+                "sensory_velocity_noise": 0.0, "noise_cutoff_hz": 0.0}
         base.update({f"u_ff.{p}": 0.0 for p in self.model.pair_names})
         base.update({f"gains.{g}": 0.0 for g in gains_mod.GAIN_NAMES})
         base.update({f"objective_posture.{j}": 0.0 for j in JOINT_NAMES})
         if preset:
             base.update(preset_parameter_values(preset, self.model))
-        units = {"control_period": "s", "tau_fb": "s", "tau_trans": "s"}
+        units = {"control_period": "s", "tau_fb": "s", "tau_trans": "s", "noise_cutoff_hz": "Hz",
+                 "sensory_noise": "fraction of L0", "sensory_velocity_noise": "fraction of V_max"}
         for name, value in base.items():
             unit = units.get(name, "rad" if name.startswith("objective_posture.") else "1")
             d(name, float(value), ParameterDescriptor(description=f"{name} [{unit}]"))
+        d("noise_seed", 0, ParameterDescriptor(description="seed of the sensory noise, keyed on (seed, tick, muscle)"))
         self.config = ControllerConfig(self._values({}), self.model)  # raises naming the field
         self._pending = self.config
         self.add_pre_set_parameters_callback(self._expand_preset)
@@ -199,7 +214,8 @@ class ControllerNode(Node):
         self._core = NeuralController(
             n_sims=1, n_muscles=n, period=cfg.control_period, tau_fb=cfg.tau_fb,
             tau_trans=cfg.tau_trans, u_ff=expand_pairs(cfg.u_ff_pairs, self.model.pair_index),
-            kp=kp, kd=kd, L0=L0, v_max=self._kin.vmax_mps)
+            kp=kp, kd=kd, L0=L0, v_max=self._kin.vmax_mps, sensory_noise=cfg.sensory_noise,
+            noise_seed=cfg.noise_seed)
         self.episodes += 1
         self._prefill(L_initial)
 
@@ -238,7 +254,7 @@ class ControllerNode(Node):
             self.get_logger().error(f"muscle states jumped from tick {self._last_k} to {k}; "
                                     f"this episode no longer matches direct mode")
         self._last_k = k
-        u = self._core.excitation_for_future(L[None, :], Ld[None, :])[0]
+        u = self._core.excitation_for_future(L[None, :], Ld[None, :], tick=k)[0]
         self._send(k + self.config.n_delay, u)
 
     @property

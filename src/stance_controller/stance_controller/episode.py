@@ -27,7 +27,7 @@ import dataclasses
 from stance_sim.model import JOINT_NAMES, StanceModel
 from stance_sim.muscles import MuscleParams
 from stance_sim.noise import MOTOR_MODES, NoiseChannel, check_seed
-from stance_sim.plant import Plant, Sensing, tick_time
+from stance_sim.plant import Plant, Sensing, ground_shift_track, tick_time
 from stance_sim.timing import ticks
 
 from . import episode_kernel
@@ -130,9 +130,7 @@ class EpisodeConfig:
         if self.ground_shift is None:
             return None
         t0, dx, T = (float(v) for v in self.ground_shift)
-        t = np.arange(ticks(self.duration, dt) + 2) * dt
-        s = np.clip((t - t0) / T, 0.0, 1.0)
-        return dx * 0.5 * (1.0 - np.cos(np.pi * s))
+        return ground_shift_track(t0, dx, T, dt, ticks(self.duration, dt) + 2)
 
 
 @dataclass

@@ -24,18 +24,9 @@ import concurrent.futures
 import numpy as np
 
 from stance_sim import tick
-from stance_sim.kernels import jit
+from stance_sim.kernels import jit, stability_increment
 
 from .feedback import feedback_row, sensed_row, sensory_parameters
-
-
-@jit
-def stability_increment(q, q0, period):
-    """Eq 18 over one tick: Σ_n |q_n − q0_n| (in joint order, sequentially) × period (rad·s)."""
-    s = 0.0
-    for c in range(q.shape[0]):
-        s += np.abs(q[c] - q0[c])
-    return s * period
 
 
 @jit

@@ -38,6 +38,9 @@ TOPIC_STATUS = "stance/status"
 TOPIC_EXCITATION = "stance/excitation"
 TOPIC_MARKERS = "stance/markers"
 TOPIC_METRICS = "stance/eval/metrics"
+#: perturbations the plant subscribes to (std_msgs/Float64MultiArray; see plant_node)
+TOPIC_PUSH = "stance/push"
+TOPIC_GROUND_SHIFT = "stance/ground_shift"
 
 #: The twelve topics of the plant and its controller (relative name → type), in publishing order.
 GRAPH_TOPIC_TYPES: dict[str, str] = {
@@ -104,6 +107,8 @@ QOS_CLOCK = QosSpec(10)
 QOS_STATUS = QosSpec(10, durability="transient_local")
 #: Markers for RViz: a display stream; a late viewer needs only the next frame.
 QOS_MARKERS = QosSpec(10)
+#: perturbation commands: reliable, keep-last 10, volatile
+QOS_PERTURBATION = QosSpec(10)
 #: The recorder's, replay's and evaluator's subscriptions / publishers (status: depth 10).
 QOS_RECORD = QosSpec(100)
 QOS_RECORD_STATUS = QosSpec(10)
@@ -120,6 +125,7 @@ def record_qos(topic: str) -> QosSpec:
 MODELS = ("stance70",)
 MUSCLE_SETS = ("gait2392", "toy")
 TENDONS = ("compliant", "rigid")
+MOTOR_NOISE_MODES = ("additive", "multiplicative")
 STORAGES = ("mcap", "sqlite3")
 CONTROLLERS = ("neural", "pd")
 SIDES = ("r", "l", "both")

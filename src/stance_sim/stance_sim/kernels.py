@@ -23,7 +23,7 @@ import numpy as np
 
 __all__ = ["NUMBA_AVAILABLE", "jit", "curve_pack", "muscle_tables", "MUSCLE_CONST_ROWS",
            "muscle_row_compliant", "muscle_row_rigid", "muscle_equilibrium_row", "activation_row",
-           "contact_row", "limit_torques_row", "row_diverged"]
+           "contact_row", "limit_torques_row", "row_diverged", "stability_increment"]
 
 try:  # numba is optional: without it every caller runs the numpy reference
     import numba as _numba
@@ -426,3 +426,16 @@ def row_diverged(qpos, qvel, tendon_force, speed_limit):
         if not np.isfinite(tendon_force[c]):
             return True
     return False
+
+
+# ------------------------------------------------------------------------------------------------
+# Eq 18
+# ------------------------------------------------------------------------------------------------
+@jit
+def stability_increment(q, q0, period):
+    """Eq 18 over one tick: Σ_n |q_n − q0_n| (joint order, summed sequentially) × period, rad·s.
+    The plant node and direct-mode episodes both call it, so their J_stability agree bit for bit."""
+    s = 0.0
+    for c in range(q.shape[0]):
+        s += np.abs(q[c] - q0[c])
+    return s * period

@@ -99,6 +99,14 @@ class Sensing:
     fail_reason: list = field(default_factory=list)  # (B,) str, '' while standing
 
 
+def ground_shift_track(start: float, displacement: float, duration: float, dt: float, n_steps: int) -> np.ndarray:
+    """Support-surface x (m) at physics steps 0 … n_steps−1: a raised-cosine ramp of
+    ``displacement`` m (+ anterior) from ``start`` s over ``duration`` s, then held."""
+    t = np.arange(n_steps) * dt
+    s = np.clip((t - start) / duration, 0.0, 1.0)
+    return displacement * 0.5 * (1.0 - np.cos(np.pi * s))
+
+
 def tick_time(k: int, period: float) -> float:
     """Sim time (s) of control tick k: k·period rounded to 1e-12 s (what ``Plant.time`` holds)."""
     return round(k * period, 12)
@@ -566,4 +574,5 @@ class Plant:
 
 
 __all__ = ["Plant", "Sensing", "COM_FAIL_HEIGHT", "DIVERGED_SPEED", "BACKENDS", "select_backend", "tick_time",
+           "ground_shift_track",
            "JOINT_NAMES", "PELVIS_NAMES"]

@@ -37,6 +37,7 @@ import numpy as np
 from stance_sim import contract as C
 from stance_sim import ros_common as rc
 from stance_sim.errors import StanceError
+from stance_sim.kernels import stability_increment
 
 from rclpy.clock import ClockType  # noqa: E402
 from rclpy.clock import Clock  # noqa: E402
@@ -49,6 +50,7 @@ from diagnostic_msgs.msg import DiagnosticStatus, KeyValue  # noqa: E402
 from geometry_msgs.msg import PointStamped, Vector3Stamped, WrenchStamped  # noqa: E402
 from rosgraph_msgs.msg import Clock as ClockMsg  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
+from std_msgs.msg import Float64MultiArray  # noqa: E402
 from std_srvs.srv import Trigger  # noqa: E402
 from visualization_msgs.msg import MarkerArray  # noqa: E402
 
@@ -130,6 +132,9 @@ class PlantNode(Node):
         self._pub_markers = self.create_publisher(MarkerArray, rc.TOPIC_MARKERS, rc.QOS_MARKERS)
         self._markers = None  # MarkerBuilder, made at the first subscribed display frame
         self.create_subscription(JointState, rc.TOPIC_EXCITATION, self._on_excitation, rc.QOS_STREAM)
+        self.create_subscription(Float64MultiArray, C.TOPIC_PUSH, self._on_push, rc.qos_profile(C.QOS_PERTURBATION))
+        self.create_subscription(Float64MultiArray, C.TOPIC_GROUND_SHIFT, self._on_ground_shift,
+                                 rc.qos_profile(C.QOS_PERTURBATION))
         self.create_service(Trigger, rc.SRV_RESET, self._srv_reset)
         self.create_service(Trigger, rc.SRV_START, self._srv_start)
         self.create_service(Trigger, rc.SRV_STOP, self._srv_stop)
@@ -174,13 +179,19 @@ class PlantNode(Node):
                                        "(0 = none; built only while subscribed)"))
         d("exit_on_end", False, _desc("exit the process when the episode ends (stance-graph sets it); "
                                       "prints one 'STANCE_RESULT {json}' line first"))
+        d("motor_noise", 0.0, _desc("noise on the excitation as it acts: SD in excitation units "
+                                    "(additive) or relative (multiplicative); 0 = none (at reset)"))
+        d("motor_noise_mode", "additive", _desc("'additive' (u + sd·n) or 'multiplicative' (u·(1 + sd·n)) (at reset)"))
+        d("noise_cutoff_hz", 0.0, _desc("low-pass cut-off of the motor noise, Hz; 0 = white (at reset)"))
+        d("noise_seed", 0, _desc("seed of the motor noise, keyed on (seed, tick, muscle) (at reset)"))
 
     def _read_settings(self, changes: dict[str, Any]) -> dict[str, Any]:
         """Current parameter values with ``changes`` applied, validated (ValueError names the field)."""
         names = ("model", "muscle_set", "tendon", "limit_forces", "timestep", "control_period", "preset",
                  "initial_posture", "initial_activation", "duration", "real_time_factor",
                  "excitation_timeout", "autostart", "stop_on_failure", "display_decimation",
-                 "status_period", "exit_on_end", "marker_period", "activation_window")
+                 "status_period", "exit_on_end", "marker_period", "activation_window", "motor_noise",
+                 "motor_noise_mode", "noise_cutoff_hz", "noise_seed")
         v = {n: changes[n] if n in changes else self.get_parameter(n).value for n in names}
         from stance_sim.timing import ticks
 
@@ -227,6 +238,12 @@ class PlantNode(Node):
             raise ValueError(f"activation_window: need 0 ≤ t1 < t2 ≤ duration ({dur:g} s), got {win}")
         else:
             v["activation_window"] = (win[0], win[1])
+        for n in ("motor_noise", "noise_cutoff_hz"):
+            if not (isinstance(v[n], (int, float)) and math.isfinite(v[n]) and v[n] >= 0):
+                raise ValueError(f"{n}: must be a finite number ≥ 0, got {v[n]!r}")
+        C.check_choice("motor_noise_mode", v["motor_noise_mode"], C.MOTOR_NOISE_MODES)
+        if not (isinstance(v["noise_seed"], int) and 0 <= v["noise_seed"] < 2 ** 63):
+            raise ValueError(f"noise_seed: must be an integer in [0, 2^63), got {v['noise_seed']!r}")
         if not (math.isfinite(v["marker_period"]) and v["marker_period"] >= 0):
             raise ValueError(f"marker_period: must be ≥ 0 s (0 = no markers), got {v['marker_period']!r}")
         if v["preset"]:
@@ -270,7 +287,8 @@ class PlantNode(Node):
     # ------------------------------------------------------------------ plant and episode
     def _build_plant(self) -> None:
         s = self._settings
-        key = (s["model"], s["muscle_set"], s["tendon"], s["limit_forces"], s["timestep"], s["control_period"])
+        key = (s["model"], s["muscle_set"], s["tendon"], s["limit_forces"], s["timestep"], s["control_period"],
+               s["motor_noise"], s["motor_noise_mode"], s["noise_cutoff_hz"], s["noise_seed"])
         if key == self._plant_key:
             return
         from stance_sim.model import load_model
@@ -281,9 +299,13 @@ class PlantNode(Node):
         except (OSError, ValueError) as exc:
             raise ValueError(f"model: {exc}") from exc
         self._model = model
+        from stance_sim.noise import NoiseChannel
+
         self._plant = Plant(model, n_sims=1, dt=s["timestep"], control_period=s["control_period"],
                             tendon=s["tendon"], nthread=1,
-                            limit_forces=None if s["limit_forces"] else False)
+                            limit_forces=None if s["limit_forces"] else False,
+                            motor_noise=NoiseChannel(float(s["motor_noise"]), float(s["noise_cutoff_hz"])),
+                            motor_noise_mode=s["motor_noise_mode"], noise_seed=int(s["noise_seed"]))
         self._plant_key = key
         self.muscle_names = list(model.muscle_names)
         self._muscle_index = rc.name_index(self.muscle_names)
@@ -321,6 +343,9 @@ class PlantNode(Node):
         act = np.broadcast_to(act, (len(self.muscle_names),))
         self._plant.freeze_failed = bool(self._settings["stop_on_failure"])
         self._sensing = self._plant.reset(posture[None, :], act[None, :])
+        self._pushes = []
+        self._plant.set_pushes([[]])
+        self._plant.set_ground_track(None)
         self.episode += 1
         self._k = 0
         self._exc.clear()
@@ -388,7 +413,7 @@ class PlantNode(Node):
                 self.get_logger().error(f"plant step failed at tick {self._k}: {exc}")
                 return
             if running_before:
-                self._j_stab += float(np.abs(sens.q - self._q0).sum(axis=1)[0] * per_s)
+                self._j_stab += float(stability_increment(sens.q[0], self._q0[0], per_s))
             self._k += 1
             if self._k_window[0] <= self._k <= self._k_window[1]:
                 self._act_sum += sens.activation[0]   # Eq 15, summed in tick order as direct mode
@@ -432,6 +457,54 @@ class PlantNode(Node):
         self._exc[k] = u
         if self.state == RUNNING and k == self._k:
             self._pump()
+
+    def _perturbation_start(self, start: float, what: str) -> int | None:
+        """Physics step of a perturbation starting at sim time ``start`` s, or None (logged) when the
+        plant has already passed it: a perturbation acts only from a tick not yet simulated."""
+        if not (math.isfinite(start) and start >= 0):
+            self._complain(f"{what}: start must be a sim time ≥ 0 s, got {start!r}")
+            return None
+        first = round(start / self._plant.dt)
+        if first < int(self._plant.steps[0]) or (self.state == ENDED):
+            self._complain(f"{what}: start {start:.4f} s is already simulated (plant at "
+                           f"{self._k * self._period_s:.4f} s); publish perturbations ahead of their time")
+            return None
+        return first
+
+    def _on_push(self, msg: Float64MultiArray) -> None:
+        """stance/push: data = [start s, duration s, force x N (+ anterior), force z N (+ up)],
+        layout.dim[0].label = body ('torso' = HAT, 'pelvis'); through the body's CoM."""
+        body = msg.layout.dim[0].label if msg.layout.dim else "torso"
+        if len(msg.data) != 4 or not all(math.isfinite(x) for x in msg.data) or msg.data[1] < 0:
+            self._complain(f"push: need data [start s, duration s ≥ 0, force x N, force z N], got {list(msg.data)}")
+            return
+        start, duration, fx, fz = (float(x) for x in msg.data)
+        try:
+            self._plant.body_id(body)
+        except ValueError as exc:
+            self._complain(f"push: {exc}")
+            return
+        if self._perturbation_start(start, "push") is None:
+            return
+        self._pushes.append((body, fx, fz, start, duration))
+        self._plant.set_pushes([self._pushes])
+        self.get_logger().info(f"push of {fx:g} N (x), {fz:g} N (z) on {body} at {start:g} s for {duration:g} s")
+
+    def _on_ground_shift(self, msg: Float64MultiArray) -> None:
+        """stance/ground_shift: data = [start s, displacement m (+ anterior), duration s > 0], a
+        raised-cosine translation of the support surface."""
+        if len(msg.data) != 3 or not all(math.isfinite(x) for x in msg.data) or msg.data[2] <= 0:
+            self._complain(f"ground_shift: need data [start s, displacement m, duration s > 0], got {list(msg.data)}")
+            return
+        start, dx, duration = (float(x) for x in msg.data)
+        if self._perturbation_start(start, "ground_shift") is None:
+            return
+        from stance_sim.plant import ground_shift_track
+
+        n = round(self._settings["duration"] / self._plant.dt) + 2 if self._settings["duration"] > 0 else \
+            round((start + duration) / self._plant.dt) + 2
+        self._plant.set_ground_track(ground_shift_track(start, dx, duration, self._plant.dt, n))
+        self.get_logger().info(f"support surface moves {dx:g} m from {start:g} s over {duration:g} s")
 
     def _complain(self, text: str) -> None:
         self.rejected += 1
