@@ -101,8 +101,9 @@ class QosSpec:
 STREAM_DEPTH = 1000
 #: Per-tick data the loop depends on and the display streams: nothing is ever dropped.
 QOS_STREAM = QosSpec(STREAM_DEPTH)
-#: /clock (rclpy's time source subscribes reliable or best effort; both match).
-QOS_CLOCK = QosSpec(10)
+#: /clock (rclpy's time source subscribes reliable or best effort; both match). As deep as the
+#: streams: a 10-deep history let a slow reliable reader (the recorder) lose clock samples.
+QOS_CLOCK = QosSpec(STREAM_DEPTH)
 #: The plant's status: latched, so a node that joins late sees the last episode state.
 QOS_STATUS = QosSpec(10, durability="transient_local")
 #: Markers for RViz: a display stream; a late viewer needs only the next frame.

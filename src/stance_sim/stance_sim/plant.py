@@ -442,8 +442,11 @@ class Plant:
             lo = np.where(heavy, lo, mid)
         return 0.5 * (lo + hi)
 
-    def step(self, excitation: np.ndarray) -> Sensing:
-        """Advance all running simulations by one control period with ``excitation`` (B,70) held."""
+    def step(self, excitation: np.ndarray, copy: bool = True) -> Sensing:
+        """Advance all running simulations by one control period with ``excitation`` (B,70) held.
+
+        ``copy=False`` returns a Sensing whose arrays are views of the plant's buffers, valid until
+        the next step or reset (the node's per-tick publishing, which reads them at once)."""
         if not self._reset_done:
             raise RuntimeError("Plant.step called before reset()")
         u = np.asarray(excitation, dtype=float)
@@ -459,7 +462,7 @@ class Plant:
             self._step_rows(rows, u)
         self._k += 1
         self.time = tick_time(self._k, self.control_period)
-        self._last_sensing = self._sensing()
+        self._last_sensing = self._sensing(copy)
         return self._last_sensing
 
     def _step_rows(self, rows: np.ndarray, u: np.ndarray) -> None:
@@ -522,33 +525,35 @@ class Plant:
     def activation(self) -> np.ndarray:
         return self.act
 
-    def _sensing(self) -> Sensing:
+    def _sensing(self, copy: bool = True) -> Sensing:
         buf = self._sense_buf
         sl = self._slices
         B = self.n_sims
         coords = buf[:, sl["coords"]]
         rates = buf[:, sl["coord_vel"]]
         nj = len(JOINT_NAMES)
-        any_failed = bool(self.status[:, 0].any())
+        failed = self.status[:, 0] != 0
+        any_failed = bool(failed.any())
+        c = (lambda a: a.copy()) if copy else (lambda a: a)  # noqa: E731
         return Sensing(
             t=np.full(B, self.time),
-            mt_length=buf[:, sl["mt_length"]].copy(),
-            mt_velocity=buf[:, sl["mt_velocity"]].copy(),
-            fiber_length=self.fib[:, 0].copy(),
-            fiber_velocity=self.fib[:, 2].copy(),
-            tendon_force=self.ft.copy(),
-            activation=self.act.copy(),
-            excitation=self.exc.copy(),
-            q=coords[:, :nj].copy(),
-            qdot=rates[:, :nj].copy(),
-            pelvis=coords[:, nj:].copy(),
-            pelvis_vel=rates[:, nj:].copy(),
-            com=buf[:, sl["com"]].copy(),
-            com_vel=buf[:, sl["com_vel"]].copy(),
-            cop=buf[:, sl["cop"]].copy(),
-            grf=buf[:, sl["grf"]].reshape(B, 2, 6).copy(),
-            sphere_force=self.sph[:, :, :3].copy(),
-            failed=self.failed,
+            mt_length=c(buf[:, sl["mt_length"]]),
+            mt_velocity=c(buf[:, sl["mt_velocity"]]),
+            fiber_length=c(self.fib[:, 0]),
+            fiber_velocity=c(self.fib[:, 2]),
+            tendon_force=c(self.ft),
+            activation=c(self.act),
+            excitation=c(self.exc),
+            q=c(coords[:, :nj]),
+            qdot=c(rates[:, :nj]),
+            pelvis=c(coords[:, nj:]),
+            pelvis_vel=c(rates[:, nj:]),
+            com=c(buf[:, sl["com"]]),
+            com_vel=c(buf[:, sl["com_vel"]]),
+            cop=c(buf[:, sl["cop"]]),
+            grf=c(buf[:, sl["grf"]].reshape(B, 2, 6)),
+            sphere_force=c(self.sph[:, :, :3]),
+            failed=failed,
             fail_time=self.fail_time if any_failed else np.full(B, np.nan),
             fail_reason=self.fail_reason if any_failed else [""] * B,
         )

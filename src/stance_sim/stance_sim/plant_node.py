@@ -407,7 +407,7 @@ class PlantNode(Node):
             budget -= 1
             running_before = not bool(self._sensing.failed[0])
             try:
-                sens = self._plant.step(u[None, :])
+                sens = self._plant.step(u[None, :], copy=False)   # published at once
             except (FloatingPointError, ArithmeticError, RuntimeError) as exc:
                 self._end("diverged", self._k * per_s)
                 self.get_logger().error(f"plant step failed at tick {self._k}: {exc}")
