@@ -28,7 +28,7 @@ from stance_sim.model import JOINT_NAMES, StanceModel
 from stance_sim.muscles import MuscleParams
 from stance_sim.noise import MOTOR_MODES, NoiseChannel, check_seed
 from stance_sim.plant import Plant, Sensing, ground_shift_track, tick_time
-from stance_sim.timing import ticks
+from stance_sim.timing import ticks, window_ticks
 
 from . import episode_kernel
 from .neural import NeuralController
@@ -216,21 +216,6 @@ def uff_norm(u_ff: np.ndarray) -> np.ndarray:
     """‖u_ff‖ = Σ_m c_m² over the last axis (muscles) of ``u_ff`` (B,M) → (B,)."""
     u = np.atleast_2d(np.asarray(u_ff, dtype=float))
     return (u * u).sum(axis=1)
-
-
-def window_ticks(window: tuple[float, float] | None, n_ticks: int, period: float) -> tuple[int, int]:
-    """Ticks k (of the state after tick k − 1) inside the Eq 15 window: t1 < t_k ≤ t2 (+1e-12 s).
-    Returns (k0, k1), empty (1, 0) without a window."""
-    if window is None:
-        return 1, 0
-    t1, t2 = window
-    k0 = max(1, int(np.floor(t1 / period)) - 1)
-    while k0 <= n_ticks and not t1 < tick_time(k0, period):
-        k0 += 1
-    k1 = min(n_ticks, int(np.ceil(t2 / period)) + 1)
-    while k1 >= k0 and not tick_time(k1, period) <= t2 + 1e-12:
-        k1 -= 1
-    return k0, k1
 
 
 def run_episodes(

@@ -39,7 +39,7 @@ from .limits import LimitForces
 from .model import JOINT_NAMES, PELVIS_NAMES, StanceModel
 from .muscles import MillardMuscles, MuscleParams
 from .noise import MOTOR_MODES, NoiseChannel, check_seed
-from .timing import ticks
+from .timing import tick_time, ticks
 
 COM_FAIL_HEIGHT = tick.COM_FAIL_HEIGHT
 DIVERGED_SPEED = tick.DIVERGED_SPEED
@@ -105,11 +105,6 @@ def ground_shift_track(start: float, displacement: float, duration: float, dt: f
     t = np.arange(n_steps) * dt
     s = np.clip((t - start) / duration, 0.0, 1.0)
     return displacement * 0.5 * (1.0 - np.cos(np.pi * s))
-
-
-def tick_time(k: int, period: float) -> float:
-    """Sim time (s) of control tick k: k·period rounded to 1e-12 s (what ``Plant.time`` holds)."""
-    return round(k * period, 12)
 
 
 class Plant:

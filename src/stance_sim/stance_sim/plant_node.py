@@ -38,6 +38,7 @@ from stance_sim import contract as C
 from stance_sim import ros_common as rc
 from stance_sim.errors import StanceError
 from stance_sim.kernels import stability_increment
+from stance_sim.timing import window_ticks
 
 from rclpy.clock import ClockType  # noqa: E402
 from rclpy.clock import Clock  # noqa: E402
@@ -60,23 +61,6 @@ N_JOINTS = 7
 RESET_PARAMS = ("model", "muscle_set", "tendon", "timestep", "control_period",
                 "initial_posture", "initial_activation", "preset", "activation_window")
 
-
-def window_ticks(window: tuple[float, float] | None, n_ticks: int, period: float) -> tuple[int, int]:
-    """Ticks k (the state after tick k − 1) inside the Eq 15 window t1 < t_k ≤ t2 (+1e-12 s), as
-    direct mode counts them (``stance_controller.episode.window_ticks``; tested equal); (1, 0)
-    without a window."""
-    from stance_sim.plant import tick_time
-
-    if window is None:
-        return 1, 0
-    t1, t2 = window
-    k0 = max(1, int(np.floor(t1 / period)) - 1)
-    while k0 <= n_ticks and not t1 < tick_time(k0, period):
-        k0 += 1
-    k1 = min(n_ticks, int(np.ceil(t2 / period)) + 1)
-    while k1 >= k0 and not tick_time(k1, period) <= t2 + 1e-12:
-        k1 -= 1
-    return k0, k1
 
 #: Episode states reported in the status message (value 'state').
 IDLE, WAITING, RUNNING, STOPPED, ENDED = "idle", "waiting", "running", "stopped", "ended"

@@ -251,11 +251,16 @@ def load_preset(path: str | Path, pair_names: Sequence[str] | None = None,
     """
     p = Path(path)
     try:
-        doc = yaml.safe_load(p.read_text())
+        doc = yaml.safe_load(p.read_text(encoding="utf-8"))
     except OSError as exc:
-        raise PresetError(f"preset file {p}: cannot read ({exc})") from None
+        raise PresetError(f"preset file {p}: cannot read ({exc.strerror or exc})") from None
+    except UnicodeDecodeError as exc:
+        raise PresetError(f"preset file {p}: not UTF-8 text (byte {exc.start}); is it a preset YAML?") from None
     except yaml.YAMLError as exc:
-        raise PresetError(f"preset file {p}: invalid YAML ({exc})") from None
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        what = getattr(exc, "problem", None) or type(exc).__name__
+        raise PresetError(f"preset file {p}: invalid YAML{where}: {what}") from None
     if pair_names is None and isinstance(doc, Mapping) and doc.get("u_ff") is not None:
         pair_names = _model_pair_names()
     try:

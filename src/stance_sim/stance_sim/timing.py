@@ -30,3 +30,24 @@ def ticks(duration: float, period: float) -> int:
         raise ValueError(f"ticks: period {p!r} s does not divide duration {d!r} s "
                          f"(ratio {d / p!r} is not an integer within {RELATIVE_TOLERANCE:g} relative)")
     return int(n)
+
+
+def tick_time(k: int, period: float) -> float:
+    """Sim time (s) of control tick k: k·period rounded to 1e-12 s (what ``Plant.time`` holds)."""
+    return round(k * period, 12)
+
+
+def window_ticks(window: tuple[float, float] | None, n_ticks: int, period: float) -> tuple[int, int]:
+    """Ticks k (of the state after tick k − 1) inside the Eq 15 window: t1 < t_k ≤ t2 (+1e-12 s),
+    as direct-mode episodes and the plant node both count them. Returns (k0, k1), empty (1, 0)
+    without a window."""
+    if window is None:
+        return 1, 0
+    t1, t2 = window
+    k0 = max(1, math.floor(t1 / period) - 1)
+    while k0 <= n_ticks and not t1 < tick_time(k0, period):
+        k0 += 1
+    k1 = min(n_ticks, math.ceil(t2 / period) + 1)
+    while k1 >= k0 and not tick_time(k1, period) <= t2 + 1e-12:
+        k1 -= 1
+    return k0, k1
