@@ -26,7 +26,8 @@ echo "stance: live graph, preset $PRESET, ${DURATION} s, output $OUT (ROS_DOMAIN
 "$ROOT/.venv/bin/stance-eval" report "$OUT/bag" --out "$OUT/report"
 # watch it: a 10 s clip from the analysis window (or the whole run if it is shorter) and a frame strip
 RENDER=("$ROOT/.venv/bin/stance-render" "$OUT/bag" --out "$OUT/report/stance.mp4" --strip "$OUT/report/frames.png")
-if "${RENDER[@]}" --start 30 --end 40 || "${RENDER[@]}"; then
+# a 3 s clip at 15 frames/s and a strip: enough to see the sway, cheap beside the run itself
+if "${RENDER[@]}" --start 30 --end 33 --fps 15 || "${RENDER[@]}" --fps 15; then
   {
     echo
     echo "## The run, watched"
@@ -36,7 +37,7 @@ if "${RENDER[@]}" --start 30 --end 40 || "${RENDER[@]}"; then
     echo
     echo "![frames of the run](frames.png)"
     echo
-    echo "Video: [stance.mp4](stance.mp4) (\`stance-render\`, real time)."
+    echo "Video: [stance.mp4](stance.mp4) (\`stance-render\`, sim 30–33 s, real time, 15 frames/s)."
   } >> "$OUT/report/report.md"
 else
   echo "stance: no video (stance-render failed; see above)" >&2
