@@ -57,24 +57,23 @@ def feedback_excitation(L, Ldot, u_ff, kp, kd, L0, Ldot0, v_max) -> np.ndarray:
 
 
 @jit
+def _noisy(x, scale, sd, seed, k, stream, a, b, state, out):
+    """out = x + sd·scale·n (n: one tick of a noise channel); out = x when sd is 0."""
+    if sd > 0.0:
+        noise.noise_row(seed, k, stream, a, b, state, out)
+        for j in range(x.shape[0]):
+            out[j] = x[j] + sd * scale[j] * out[j]
+    else:
+        for j in range(x.shape[0]):
+            out[j] = x[j]
+
+
+@jit
 def sensed_row(L, Ld, L0, v_max, seed, k, spar, state, out_L, out_Ld):
     """The sensing of tick k as the controller perceives it: L + sd_L·L0·n_L, L̇ + sd_L̇·V_max·n_L̇
     (spar = [sd_L, a, b, sd_L̇, a, b]; state (2, M) the coloured filters; units m, m/s)."""
-    M = L.shape[0]
-    if spar[0] > 0.0:
-        noise.noise_row(seed, k, noise.STREAM_LENGTH, spar[1], spar[2], state[0], out_L)
-        for j in range(M):
-            out_L[j] = L[j] + spar[0] * L0[j] * out_L[j]
-    else:
-        for j in range(M):
-            out_L[j] = L[j]
-    if spar[3] > 0.0:
-        noise.noise_row(seed, k, noise.STREAM_VELOCITY, spar[4], spar[5], state[1], out_Ld)
-        for j in range(M):
-            out_Ld[j] = Ld[j] + spar[3] * v_max[j] * out_Ld[j]
-    else:
-        for j in range(M):
-            out_Ld[j] = Ld[j]
+    _noisy(L, L0, spar[0], seed, k, noise.STREAM_LENGTH, spar[1], spar[2], state[0], out_L)
+    _noisy(Ld, v_max, spar[3], seed, k, noise.STREAM_VELOCITY, spar[4], spar[5], state[1], out_Ld)
 
 
 def sensory_parameters(sensory_noise, period: float) -> np.ndarray:
