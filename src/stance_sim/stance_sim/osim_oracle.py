@@ -18,6 +18,8 @@ import pathlib
 
 import numpy as np
 
+from .constants import ACTIVATION_MIN
+
 from .errors import ModelError
 from .model import JOINT_NAMES, StanceModel
 
@@ -86,7 +88,7 @@ def build_model(toy_path: str | pathlib.Path, model: StanceModel, contact=None):
         new.set_fiber_damping(0.1)
         new.set_activation_time_constant(0.02)
         new.set_deactivation_time_constant(0.04)
-        new.set_minimum_activation(0.01)
+        new.set_minimum_activation(ACTIVATION_MIN)
         new.set_ignore_tendon_compliance(False)
         new.upd_TendonForceLengthCurve().set_strain_at_one_norm_force(0.049)
         new.set_path(old.get_path())
@@ -224,7 +226,7 @@ def group_excitation(model: StanceModel, levels: dict[str, float], default: floa
     u = np.full(len(groups), float(default))
     for g, v in levels.items():
         u[groups == g] = float(v)
-    return np.clip(u, 0.01, 1.0)
+    return np.clip(u, ACTIVATION_MIN, 1.0)
 
 
 def run_plant(model: StanceModel, posture: np.ndarray, activation: float, excitation: np.ndarray,
