@@ -202,14 +202,49 @@ def render_markdown(res: dict, figures: list[str], paper_uff: float = 2.07) -> s
     return "\n".join(L) + "\n"
 
 
+def robustness_files(source: str | pathlib.Path) -> list[pathlib.Path]:
+    """Survival-map results (``stance-optimize robustness`` robustness_*.json) beside the recording:
+    in ``source`` (a bag folder) and in the folder holding it (the run folder), sorted by name."""
+    src = pathlib.Path(source)
+    if not src.exists():
+        return []
+    folders = [src, src.parent] if src.is_dir() else [src.parent]
+    found = {p.resolve() for f in folders for p in f.glob("robustness_*.json")}
+    return sorted((p for p in found if not p.name.endswith(".checkpoint.json")), key=lambda p: p.name)
+
+
+def survival_map_section(path: str | pathlib.Path, out: pathlib.Path) -> tuple[str, list[str]]:
+    """(markdown, files copied into ``out``) for one survival-map result file: its command, table
+    and heat map (copied beside the report). ValueError naming the file when it is not one."""
+    import json
+    import shutil
+    path = pathlib.Path(path)
+    try:
+        doc = json.loads(path.read_text())
+        table, command, preset = doc["table_markdown"], doc["command"], doc["grid"]["preset"]
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise ValueError(f"robustness: {path} is not a survival-map result ({exc})") from None
+    L = [f"## Survival map: `{pathlib.Path(preset).name}`", "", f"From `{path.name}`, made by `{command}`.", "", table]
+    files = []
+    fig = path.parent / str(doc.get("figure", ""))
+    if doc.get("figure") and fig.is_file():
+        if fig.resolve() != (out / fig.name).resolve():
+            shutil.copyfile(fig, out / fig.name)
+        files.append(fig.name)
+        L += [f"![survival map]({fig.name})", ""]
+    return "\n".join(L) + "\n", files
+
+
 def write_report(rec: StanceRecording, out: str | pathlib.Path, window=metrics.DEFAULT_WINDOW,
                  emg_ranges=None, side: str = "r", paper_uff: float = 2.07,
-                 fallback_whole: bool = False) -> dict[str, pathlib.Path]:
+                 fallback_whole: bool = False, robustness=None) -> dict[str, pathlib.Path]:
     """Evaluate ``rec`` and write report.md, metrics.json and the figures into ``out``.
 
     ``fallback_whole``: when the requested window holds no data (a recording shorter than its
     start), analyse the whole recording instead and say so in the report and in metrics.json
-    (``window_fallback``); otherwise that raises ValueError naming ``window``."""
+    (``window_fallback``); otherwise that raises ValueError naming ``window``.
+    ``robustness``: survival-map result files to add as sections (None: the robustness_*.json
+    found beside the recording, see :func:`robustness_files`; [] for none)."""
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     try:
@@ -224,6 +259,11 @@ def write_report(rec: StanceRecording, out: str | pathlib.Path, window=metrics.D
         res["recovered"] = rec.recovered
     figs = _figures(rec, res, out)
     (out / "metrics.json").write_text(dumps(res) + "\n")
-    (out / "report.md").write_text(render_markdown(res, figs, paper_uff))
+    text = render_markdown(res, figs, paper_uff)
+    for path in robustness_files(rec.source) if robustness is None else robustness:
+        section, copied = survival_map_section(path, out)
+        text += "\n" + section
+        figs += copied
+    (out / "report.md").write_text(text)
     return {name: out / name for name in ["report.md", "metrics.json", *figs]}
 

@@ -1,4 +1,5 @@
 """``stance-optimize posture|uff|gains|all|joint``: the variable-design pipeline from the command line.
+``stance-optimize robustness PRESET``: a preset's survival map (see robustness_cli.py).
 
 --workers N starts N local episode-worker processes and spreads episodes over every worker on
 the ROS domain (0 = direct mode in this process). --backend dask --scheduler ADDRESS sends the
@@ -231,6 +232,10 @@ def stage_gains(args: argparse.Namespace, run: pathlib.Path, model: Any, backend
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["robustness"]:  # survival maps: their own options (robustness_cli.py)
+        from .robustness_cli import main as robustness_main
+        return robustness_main(argv[1:])
     args = _parser().parse_args(argv)
     run = pathlib.Path(args.out or f"runs/{_dt.date.today().isoformat()}-{args.stage}")
     run.mkdir(parents=True, exist_ok=True)
