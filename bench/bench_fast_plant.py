@@ -12,9 +12,10 @@ For each batch size B and thread count, in one run and interleaved (bare, episod
     construction, reset, muscle equilibrium) included in its wall time.
 Throughput is simulated seconds per wall second summed over the B simulations; the ratio column
 divides the episode's by the faster bare figure measured in the same run (best of ``--repeats``).
-Then one gain-design generation: 20 × 5 s, τ_fb = τ_trans = 60 ms, the preset's gains ×
-U(0.8, 1.2) per gain (seed 2016), heel/toe events on; and the same 20 run to the full 5 s
-(events recorded, not stopping), with the paper's 750-generation protocol extrapolated.
+Then one gain-design generation: 20 × 5 s under the paper's loop (τ_fb = τ_trans = 40 ms, plus the
+20/40 ms activation dynamics: ≈ 120 ms), the preset's gains × U(0.95, 1.05) per gain (seed 2016,
+so that all 20 stand the whole 5 s), heel/toe events on; and the same with U(0.8, 1.2) (some fall
+and stop early), each with the paper's 750-generation protocol extrapolated.
 The figure printed last is the B = 20, 2-thread ratio.
 """
 from __future__ import annotations
@@ -75,6 +76,29 @@ def bare_compiled(model, B: int, nthread: int, duration: float) -> float:
     return B * duration / (time.perf_counter() - t0)
 
 
+def bare_standing(model, duration: float) -> float:
+    """sim-s/s of bare MuJoCo from a standing state of the preset's episode (1 s in), its muscle,
+    contact and limit forces held constant: MuJoCo's own cost in the state the episodes step."""
+    from stance_sim.plant import Plant
+    from stance_controller import episode_kernel
+
+    spec, _ = preset_spec(model, 1)
+    spec = spec.normalised(len(model.muscle_names))
+    plant = Plant(model, 1, nthread=1)
+    plant.reset(spec.initial_posture, spec.initial_activation)
+    L0 = plant.mt_lengths_at(spec.objective_posture)
+    episode_kernel.run_rows(plant, spec.u_ff, spec.kp, spec.kd, L0, 0.0, 40, 40, 1000, (1, 0))
+    mjm, src = plant.mj_model, plant.data[0]
+    d = mujoco.MjData(mjm)
+    for f in ("qpos", "qvel", "ctrl", "xfrc_applied", "qfrc_applied", "qacc_warmstart"):
+        getattr(d, f)[:] = getattr(src, f)
+    mujoco.mj_step1(mjm, d)
+    n = int(round(duration / plant.dt))
+    t0 = time.perf_counter()
+    _bare_steps(mjm._address, d._address, n)
+    return duration / (time.perf_counter() - t0)
+
+
 def bare_batch(model, B: int, nthread: int, duration: float) -> float:
     """sim-s/s of ``mujoco.batch.Batch`` stepping B simulations on nthread threads."""
     mjm = mujoco.MjModel.from_xml_path(str(model.xml_path))
@@ -100,10 +124,9 @@ def episodes(model, B: int, nthread: int, duration: float) -> tuple[float, int]:
     return float(r.t_fail.sum()) / wall, int((r.t_fail >= duration).sum())
 
 
-def generation(model, duration: float, nthread: int, stop: bool) -> dict:
-    spec, _ = preset_spec(model, 20, np.random.default_rng(2016))
-    cfg = EpisodeConfig(duration=duration, tau_fb=0.06, tau_trans=0.06,
-                        **({} if stop else {"failure_spheres": (), "stop_on_failure": False}))
+def generation(model, duration: float, nthread: int, spread: float) -> dict:
+    spec, _ = preset_spec(model, 20, np.random.default_rng(2016), spread=spread)
+    cfg = EpisodeConfig(duration=duration, tau_fb=0.04, tau_trans=0.04)
     t0 = time.perf_counter()
     r = run_episodes(model, spec, cfg, nthread=nthread)
     wall = time.perf_counter() - t0
@@ -143,12 +166,16 @@ def main(argv=None) -> int:
             print(f"{B:>4} {nt:>3} {dur:>6.2f} {max(bare):>8.2f} {max(bat):>8.2f} {max(epi):>8.2f} "
                   f"{stood:>3}/{B:<3}{ratios[(B, nt)]:>6.3f}", flush=True)
     print(f"uptime after the table: {_uptime()}")
+    st = [bare_standing(model, 2.0 * scale) for _ in range(a.repeats)]
+    b1 = [bare_compiled(model, 1, 1, 2.0 * scale) for _ in range(a.repeats)]
+    print(f"bare MuJoCo, 1 thread: from the standing episode state (forces held) {max(st):.2f} sim-s/s, "
+          f"from the posture with zero controls {max(b1):.2f} sim-s/s (ratio {max(st) / max(b1):.3f})")
     nt = max(a.threads)
     gen_dur = 5.0 * (0.2 if a.quick else 1.0)
-    for stop in (True, False):
-        g = generation(model, gen_dur, nt, stop)
-        what = "events stop episodes" if stop else "all 20 run the full episode"
-        print(f"generation 20 × {gen_dur:g} s, 120 ms loop, gains ×U(0.8,1.2) (seed 2016), {nt} threads, {what}: "
+    for spread in (0.05, 0.2):
+        g = generation(model, gen_dur, nt, spread)
+        print(f"generation 20 × {gen_dur:g} s, 40 + 40 ms delays, gains ×U({1 - spread:g}, {1 + spread:g}) (seed 2016), "
+              f"{nt} threads: "
               f"{g['wall']:.2f} s wall, {g['full']}/20 stood, {g['sim']:.1f} sim-s, failures {g['reasons'] or 'none'}; "
               f"750 generations ≈ {750 * g['wall'] / 60:.1f} min")
     print(f"uptime at the end: {_uptime()}")
