@@ -45,9 +45,9 @@ def test_grid_cells_reproduce_run_episodes_bit_for_bit(model, tmp_path):
     """2×2 grid of 1 s episodes on 2 threads: F0 × 1.0 / +0 ms is the preset's own episode (its
     delays, full strength), and every cell is run_episodes with strength and τ_trans + extra."""
     from stance_controller.episode import EpisodeConfig
+    from stance_controller.preset import load_preset
     grid = R.GridSpec(preset=str(PRESET), duration=1.0, strengths=(1.0, 0.6), extra_delays=(0.0, 0.06))
     res = R.run_grid(grid, tmp_path / "ck.json", threads=2)
-    from stance_controller.preset import load_preset
     p = load_preset(PRESET)
     own, _ = _preset_episode(model, EpisodeConfig(duration=1.0, tau_fb=p.tau_fb, tau_trans=p.tau_trans))
     cell = {(c["strength"], c["extra_delay_s"]): c for c in res["episodes"]}
@@ -60,8 +60,10 @@ def test_grid_cells_reproduce_run_episodes_bit_for_bit(model, tmp_path):
                                                       strength=s))
         assert rec["t_fail_s"] == float(ref.t_fail[0]), (s, d)
         assert rec["j_stability"] == float(ref.j_stability[0]), (s, d)
-    # the weakest, slowest cell is a different episode (the axes act): it moves more or falls
-    assert cell[(0.6, 0.06)]["j_stability"] != base["j_stability"]
+    # the axes act: the weakest, slowest cell falls inside the second (so a failing T_fail and its
+    # reason are compared bit for bit above too)
+    weak = cell[(0.6, 0.06)]
+    assert weak["t_fail_s"] < 1.0 and weak["fail_reason"] and weak["j_stability"] != base["j_stability"]
     text = R.markdown_table(res)
     assert "| F0 × | +0 ms | +60 ms |" in text and "| 1.00 |" in text and "| 0.60 |" in text
     png = R.heat_map(res, tmp_path / "map.png")
