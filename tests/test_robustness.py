@@ -147,6 +147,18 @@ def test_report_embeds_the_survival_map_found_beside_the_recording(tmp_path):
     assert "## Survival map: `default.yaml`" in md and "| 1.00 | stands 0.2 s |" in md
     assert "![survival map](robustness_default.png)" in md
     assert (out / "robustness_default.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # --robustness alone: none; --robustness FILE: that file, wherever it lies
+    moved = tmp_path / "elsewhere"
+    (run / "robustness_default.json").rename(moved.with_suffix(".json"))
+    assert eval_cli.main(["report", str(run), "--out", str(tmp_path / "rep2"), "--window", "2", "12",
+                          "--robustness"]) == 0
+    assert "Survival map" not in (tmp_path / "rep2" / "report.md").read_text()
+    assert eval_cli.main(["report", str(run), "--out", str(tmp_path / "rep3"), "--window", "2", "12",
+                          "--robustness", str(moved.with_suffix(".json"))]) == 0
+    assert "| 1.00 | stands 0.2 s |" in (tmp_path / "rep3" / "report.md").read_text()
+    bad = tmp_path / "bad.json"
+    bad.write_text("{}")
+    assert eval_cli.main(["report", str(run), "--out", str(tmp_path / "rep4"), "--robustness", str(bad)]) == 2
 
 
 def test_noise_axis_runs_each_seed_as_its_own_episode(model, tmp_path):

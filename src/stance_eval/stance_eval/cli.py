@@ -35,6 +35,9 @@ def build_parser() -> argparse.ArgumentParser:
     _common(r)
     r.add_argument("--out", help="output directory (default: <path>_report)")
     r.add_argument("--paper-uff", type=float, default=2.07, help="paper column (||u_ff||) to compare with")
+    r.add_argument("--robustness", nargs="*", default=None, metavar="JSON",
+                   help="survival-map results (stance-optimize robustness) to add; default: the "
+                        "robustness_*.json beside the recording; give the option alone for none")
     return p
 
 
@@ -63,7 +66,7 @@ def main(argv: list[str] | None = None) -> int:
             from .report import write_report
             out = pathlib.Path(args.out) if args.out else pathlib.Path(str(pathlib.Path(args.path)).rstrip("/") + "_report")
             files = write_report(rec, out, window=window, emg_ranges=args.emg_ranges, side=args.side,
-                                 paper_uff=args.paper_uff, fallback_whole=True)
+                                 paper_uff=args.paper_uff, fallback_whole=True, robustness=args.robustness)
             fb = json.loads((out / "metrics.json").read_text()).get("window_fallback")
             if fb:
                 print(f"stance-eval: warning: the window {fb['requested_s'][0]:g}–{fb['requested_s'][1]:g} s "
