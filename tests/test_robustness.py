@@ -184,3 +184,28 @@ def test_noise_axis_runs_each_seed_as_its_own_episode(model, tmp_path):
     assert ("noise × 2 (sensory SD 0.0002·L0 on L and ·V_max on L̇, motor SD 0.02, 8 Hz low-pass), "
             "2 seeds per cell") in text
     assert "| 1.00 | 2/2 stand |" in text
+
+
+def test_kernel_header_carries_strength_and_noise(model):
+    """Workers run what direct mode runs: header[12:19] carries strength, seed and the noise fields,
+    and the episode kernel's rows equal run_episodes of the config bit for bit."""
+    import dataclasses
+    from stance_controller.episode import EpisodeConfig, run_episodes
+    from stance_optimizer import kernels as K
+    from stance_optimizer.graph_backend import neural_jobs
+    spec, p = R.preset_spec(model, PRESET)
+    cfg = EpisodeConfig(duration=0.3, tau_fb=p.tau_fb, tau_trans=round(p.tau_trans + 0.06, 6), strength=0.6, seed=7,
+                        sensory_noise=3e-4, sensory_velocity_noise=2e-4, motor_noise=0.01,
+                        motor_noise_mode="multiplicative", noise_cutoff_hz=8.0)
+    kw, ms = K.unpack_episode_header(K.pack_episode_header(cfg))
+    kw.pop("failure_spheres_code")
+    assert ms == "gait2392" and EpisodeConfig(**kw) == cfg
+    kw, _ = K.unpack_episode_header(K.pack_episode_header(EpisodeConfig(duration=1.0)))
+    assert kw["seed"] is None and kw["strength"] == 1.0 and kw["motor_noise_mode"] == "additive"
+    res, reasons = K.EpisodeKernel(nthread=1)(K.pack_episode_header(cfg), K.pack_episode_rows(spec.normalised(70)))
+    ref = run_episodes(model, spec, cfg, nthread=1)
+    assert res[0, 0] == ref.t_fail[0] and res[0, 3] == ref.j_stability[0] and reasons == [str(ref.fail_reason[0] or "")]
+    with pytest.raises(ValueError, match="not transported"):
+        K.pack_episode_header(dataclasses.replace(cfg, pushes=(("pelvis", 10.0, 0.1, 0.1),)))
+    with pytest.raises(ValueError, match="strength and noise"):
+        neural_jobs(K.pack_episode_header(cfg), K.pack_episode_rows(spec.normalised(70)), model)

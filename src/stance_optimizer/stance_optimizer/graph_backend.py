@@ -291,6 +291,9 @@ def neural_jobs(header: np.ndarray, rows: np.ndarray, model) -> list[Job]:
         raise ValueError("graph backend: only the plant's default failure spheres (heel and toe)")
     if kw["limit_forces"] is True:
         raise ValueError("graph backend: limit_forces 'all of the card's' has no plant parameter")
+    if kw["strength"] != 1.0 or any(kw[n] > 0 for n in ("sensory_noise", "sensory_velocity_noise", "motor_noise")):
+        raise ValueError("graph backend: muscle strength and noise are not set on the graphs by this backend; "
+                         "run them in direct mode or on the episode workers")
     f = unpack_episode_rows(rows)
     pair_first = np.array([int(np.flatnonzero(model.pair_index == p)[0]) for p in range(len(model.pair_names))])
     gi = group_indices(model.groups)

@@ -12,11 +12,14 @@ Episode row layout (P = 294, all SI, joint order ``stance_sim.model.JOINT_NAMES`
     [14:84]   initial_activation         [84:154]  u_ff
     [154:224] kp                          [224:294] kd
 
-Episode header layout (H = 12): duration s, dt s, control_period s, tau_fb s, tau_trans s,
+Episode header layout (H = 19): duration s, dt s, control_period s, tau_fb s, tau_trans s,
 tendon (0 = compliant, 1 = rigid), window t1 s (nan = none), window t2 s, stop_on_failure (0/1),
 model muscle set (0 = gait2392, 1 = toy), failure spheres (−1 = the plant's default heel and toe
 spheres; otherwise a bit mask over the model's sphere order, 0 = none: only the CoM event),
-limit forces (−1 = the model card's enabled ones, 0 = none, 1 = all of the card's).
+limit forces (−1 = the model card's enabled ones, 0 = none, 1 = all of the card's); then
+[12:19] strength (factor on every F0), noise seed (−1 = None), sensory_noise (× L0),
+sensory_velocity_noise (× V_max), motor_noise, motor_noise_mode (0 = additive,
+1 = multiplicative), noise_cutoff_hz. Pushes and ground shifts are not transported.
 
 Episode result layout (R = 81): t_fail s, failed (0/1), j_fail, j_stability rad·s,
 mean_activation (70; nan without a window), final_posture (7, rad). The failure reasons
@@ -36,7 +39,9 @@ import numpy as np
 N_MUSCLES = 70
 N_JOINTS = 7
 EPISODE_P = 2 * N_JOINTS + 4 * N_MUSCLES
-EPISODE_H = 12
+EPISODE_H = 19
+#: EpisodeConfig fields carried in header[12:19] as plain floats (seed and mode are coded)
+_NOISE_FIELDS = ("sensory_noise", "sensory_velocity_noise", "motor_noise")
 EPISODE_R = 4 + N_MUSCLES + N_JOINTS
 from stance_sim.contract import MUSCLE_SETS, TENDONS  # noqa: E402  (header codes = their positions)
 
@@ -93,20 +98,31 @@ def mask_spheres(code: float, sphere_names: Any) -> tuple[str, ...] | None:
 
 
 def pack_episode_header(config: Any, muscle_set: str = "gait2392", sphere_names: Any = None) -> np.ndarray:
-    """Pack an ``EpisodeConfig`` (plus the model's muscle set) into the (12,) header."""
+    """Pack an ``EpisodeConfig`` (plus the model's muscle set) into the (19,) header."""
+    from stance_sim.noise import MOTOR_MODES
     if config.tendon not in TENDONS:
         raise ValueError(f"EpisodeConfig.tendon must be one of {TENDONS}, got {config.tendon!r}")
     if muscle_set not in MUSCLE_SETS:
         raise ValueError(f"muscle_set must be one of {MUSCLE_SETS}, got {muscle_set!r}")
     if getattr(config, "record_every", 0):
         raise ValueError("EpisodeConfig.record_every must be 0 for remote episodes (trajectories are not transported)")
+    if getattr(config, "pushes", ()) or getattr(config, "ground_shift", None) is not None:
+        raise ValueError("EpisodeConfig.pushes and ground_shift are not transported to remote episodes; "
+                         "run them in direct mode")
+    seed = getattr(config, "seed", None)
+    if seed is not None and not 0 <= int(seed) <= 2 ** 53:
+        raise ValueError(f"EpisodeConfig.seed {seed} does not travel exactly in a float header (0 … 2^53)")
+    mode = getattr(config, "motor_noise_mode", "additive")
     w = config.activation_window
     t1, t2 = (math.nan, math.nan) if w is None else (float(w[0]), float(w[1]))
     return np.array([config.duration, config.dt, config.control_period, config.tau_fb, config.tau_trans,
                      TENDONS.index(config.tendon), t1, t2, float(bool(config.stop_on_failure)),
                      MUSCLE_SETS.index(muscle_set),
                      sphere_mask(getattr(config, "failure_spheres", None), sphere_names),
-                     _LIMIT_CODES[getattr(config, "limit_forces", None)]], dtype=float)
+                     _LIMIT_CODES[getattr(config, "limit_forces", None)],
+                     float(getattr(config, "strength", 1.0)), -1.0 if seed is None else float(seed),
+                     *(float(getattr(config, n, 0.0)) for n in _NOISE_FIELDS), float(MOTOR_MODES.index(mode)),
+                     float(getattr(config, "noise_cutoff_hz", 0.0))], dtype=float)
 
 
 def unpack_episode_header(header: np.ndarray) -> tuple[dict[str, Any], str]:
@@ -115,6 +131,7 @@ def unpack_episode_header(header: np.ndarray) -> tuple[dict[str, Any], str]:
     The failure-sphere code comes back as ``kw['failure_spheres_code']`` (needs the model's sphere
     names to become names, see :func:`mask_spheres`).
     """
+    from stance_sim.noise import MOTOR_MODES
     h = np.asarray(header, dtype=float)
     if h.shape != (EPISODE_H,):
         raise ValueError(f"episode header has shape {h.shape}, expected ({EPISODE_H},)")
@@ -122,7 +139,10 @@ def unpack_episode_header(header: np.ndarray) -> tuple[dict[str, Any], str]:
     kw = dict(duration=float(h[0]), dt=float(h[1]), control_period=float(h[2]), tau_fb=float(h[3]),
               tau_trans=float(h[4]), tendon=TENDONS[int(h[5])], activation_window=window,
               record_every=0, stop_on_failure=bool(h[8]), failure_spheres_code=float(h[10]),
-              limit_forces={-1: None, 0: False, 1: True}[int(h[11])])
+              limit_forces={-1: None, 0: False, 1: True}[int(h[11])],
+              strength=float(h[12]), seed=None if h[13] < 0 else int(h[13]),
+              **{n: float(v) for n, v in zip(_NOISE_FIELDS, h[14:17])},
+              motor_noise_mode=MOTOR_MODES[int(h[17])], noise_cutoff_hz=float(h[18]))
     return kw, MUSCLE_SETS[int(h[9])]
 
 
