@@ -318,7 +318,7 @@ def main(argv: list[str] | None = None) -> int:
                                        f"{args.record_wait:g} s" if time.monotonic() > wait_end
                                        else "a graph process exited before the episode started")
                 monitor.spin(0.1)
-            monitor.spin(0.5)   # endpoint matching in the other processes follows discovery
+            monitor.spin(1.5)   # endpoint matching in the other processes follows discovery (slower under load)
             print(f"stance-graph: recorder subscribed; starting the episode "
                   f"({monitor.start_episode(30.0)})", flush=True)
         while plant.poll() is None:
