@@ -55,6 +55,16 @@ def _parser() -> argparse.ArgumentParser:
     return ap
 
 
+def _shown_path(path: pathlib.Path) -> str:
+    """``path`` relative to the working folder when it lies inside it (no machine paths in the
+    results of a run from the repository root), else absolute."""
+    p = path.resolve()
+    try:
+        return str(p.relative_to(pathlib.Path.cwd().resolve()))
+    except ValueError:
+        return str(p)
+
+
 def _source_revision() -> str | None:
     """'<commit>' or '<commit>+modified' of the source tree (None outside a git checkout)."""
     here = pathlib.Path(__file__).resolve().parent
@@ -78,7 +88,7 @@ def main(argv: list[str] | None = None) -> int:
         raise SystemExit(f"stance-optimize robustness: {exc}") from None
     delays = tuple(round(ms * 1e-3, 6) for ms in args.extra_delays_ms)
     try:
-        grid = GridSpec(preset=str(preset), duration=args.duration, strengths=tuple(args.strengths),
+        grid = GridSpec(preset=_shown_path(preset), duration=args.duration, strengths=tuple(args.strengths),
                         extra_delays=delays, noise_levels=tuple(args.noise), seeds=args.seeds,
                         noise_cutoff_hz=args.noise_cutoff_hz, sensory_noise=args.sensory_noise,
                         motor_noise=args.motor_noise, model=args.model)
