@@ -264,6 +264,41 @@ def write_report(rec: StanceRecording, out: str | pathlib.Path, window=metrics.D
         section, copied = survival_map_section(path, out)
         text += "\n" + section
         figs += copied
+    section, copied = push_study_section(rec.source, out)
+    text += section
+    figs += copied
     (out / "report.md").write_text(text)
     return {name: out / name for name in ["report.md", "metrics.json", *figs]}
 
+
+
+PUSH_STUDY_FILE = "push_bisect.json"
+
+
+def push_study_section(source: str | pathlib.Path, out: pathlib.Path) -> tuple[str, list[str]]:
+    """(markdown, files copied into ``out``) of a push study (``bench/study_push.py``'s
+    push_bisect.json) in the recording's folder (``source`` itself when it is a folder): its
+    command, bisection and response tables and perturbation-response figure; ("", []) when
+    there is none. ValueError naming the file when it is not a finished push study."""
+    import json
+    import shutil
+    src = pathlib.Path(source)
+    path = (src if src.is_dir() else src.parent) / PUSH_STUDY_FILE
+    if not path.is_file():
+        return "", []
+    try:
+        summary = json.loads(path.read_text())["cells"]["summary"]
+        table, command = summary["table_markdown"], summary["command"]
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise ValueError(f"push study: {path} is not a finished push study ({exc})") from None
+    L = ["", "## Perturbation response (pushes)", "", f"From `{path.name}`, made by `{command}`. Force + anterior; "
+         "\"fell\" = a failure event (heel or toe contact lost, CoM too low); recovery = back within twice the "
+         "quiet-stance CoM range R_q of the unpushed run (docs/perturbations.md).", "", table]
+    files = []
+    fig = path.parent / str(summary.get("figure", ""))
+    if summary.get("figure") and fig.is_file():
+        if fig.resolve() != (out / fig.name).resolve():
+            shutil.copyfile(fig, out / fig.name)
+        files.append(fig.name)
+        L += [f"![push response]({fig.name})", ""]
+    return "\n".join(L) + "\n", files
