@@ -159,7 +159,11 @@ def render_markdown(res: dict, figures: list[str], paper_uff: float = 2.07) -> s
           f"Class: **{pp['kind']}** (peak-to-peak CoM AP per quarter of the window: "
           + ", ".join(f"{1e3 * a:.3g} mm" for a in pp["amplitudes"])
           + f"; last/first = {_fmt(pp['ratio'], 2)}). Paper: {tab['fig8_attractor']}.", "", "![phase portrait](phase_portrait.png)", ""]
-    L += ["## Joint angle correlations (Table 5 analogue)", ""]
+    L += ["## Joint angle correlations (Table 5 analogue)", "",
+          "Pearson r of the OpenSim coordinates hip_flexion (+ flexion), knee_angle (+ extension, flexion negative) "
+          "and ankle_angle (+ dorsiflexion). Negating both angles of a pair (the paper's q = −q_OpenSim) leaves r "
+          "unchanged; counting the knee alone the other way (knee flexion positive) flips hip–knee and knee–ankle. "
+          "Neither the paper nor the retrieved Günther 2009 quotes state their angle signs.", ""]
     jc = res.get("joint_correlations")
     if jc:
         hk = {"hip-knee": "gunther2009_hip_knee_correlation", "hip-ankle": "gunther2009_hip_ankle_correlation"}
