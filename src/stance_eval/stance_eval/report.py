@@ -297,7 +297,8 @@ def push_study_section(source: str | pathlib.Path, out: pathlib.Path) -> tuple[s
         raise ValueError(f"push study: {path} is not a finished push study ({exc})") from None
     L = ["", "## Perturbation response (pushes)", "", f"From `{path.name}`, made by `{command}`. Force + anterior; "
          "\"fell\" = a failure event (heel or toe contact lost, CoM too low); recovery = back within twice the "
-         "quiet-stance CoM range R_q of the unpushed run (docs/perturbations.md).", "", table]
+         "quiet-stance CoM range R_q of the unpushed run and staying there for at least 1 s to the end "
+         "(docs/perturbations.md).", "", table]
     files = []
     fig = path.parent / str(summary.get("figure", ""))
     if summary.get("figure") and fig.is_file():
