@@ -131,3 +131,14 @@ def test_weaker_muscles_change_the_run_and_bad_options_are_rejected(model, spec,
             dataclasses.replace(BASE, **bad)
     with pytest.raises(ValueError, match="no body"):
         run_episodes(model, spec.subset([0]), dataclasses.replace(BASE, pushes=(("head", 1.0, 0.1, 0.1),)))
+
+
+@needs_numba
+def test_per_row_seeds_equal_separate_runs(model, spec):
+    """seeds=(11, 12) in one batch gives each row the run it gets alone with that seed."""
+    both = run_episodes(model, spec, NOISY, seeds=[11, 12])
+    one = run_episodes(model, spec.subset([0]), dataclasses.replace(NOISY, seed=11))
+    two = run_episodes(model, spec.subset([1]), dataclasses.replace(NOISY, seed=12))
+    assert both.j_stability[0] == one.j_stability[0] and both.j_stability[1] == two.j_stability[0]
+    ticks = run_episodes(model, spec, NOISY, seeds=[11, 12], on_tick=lambda k, s, u: None)
+    assert np.array_equal(both.j_stability, ticks.j_stability)

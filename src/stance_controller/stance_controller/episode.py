@@ -227,6 +227,7 @@ def run_episodes(
     backend: str | None = None,
     pushes: list | None = None,
     trace: bool = False,
+    seeds=None,
 ) -> EpisodeResult:
     """Run B episodes and return their failure times and objective terms.
 
@@ -241,12 +242,15 @@ def run_episodes(
     frozen, failed simulation stops contributing at its failure).
 
     ``pushes`` (one list of (body, force x N, start s, duration s) per simulation) replaces
-    ``config.pushes`` row by row; ``trace=True`` puts the CoM and CoP x after every tick (m, (B,
+    ``config.pushes`` row by row; ``seeds`` (B,) gives each row its own noise seed (default: every
+    row ``config.seed``, so identical rows draw identical noise); ``trace=True`` puts the CoM and CoP x after every tick (m, (B,
     T + 1, 2)) in ``result.extra['trace']``.
     """
     n_muscles = len(model.muscle_names)
     spec = spec.normalised(n_muscles)
     B = spec.n
+    row_seeds = np.full(B, config.seed or 0, dtype=np.int64) if seeds is None else \
+        np.array([check_seed(int(s)) for s in np.broadcast_to(np.asarray(seeds), (B,))], dtype=np.int64)
     params = None
     if config.strength != 1.0:
         base = MuscleParams.from_arrays(**model.params, names=model.muscle_names)
@@ -255,7 +259,7 @@ def run_episodes(
                   tendon=config.tendon, nthread=nthread, failure_spheres=config.failure_spheres,
                   limit_forces=config.limit_forces, freeze_failed=config.stop_on_failure, backend=backend,
                   muscle_params=params, motor_noise=NoiseChannel(config.motor_noise, config.noise_cutoff_hz),
-                  motor_noise_mode=config.motor_noise_mode, noise_seed=config.seed or 0)
+                  motor_noise_mode=config.motor_noise_mode, noise_seed=row_seeds)
     rows = pushes if pushes is not None else [[tuple(p) for p in config.pushes]] * B
     if len(rows) != B:
         raise ValueError(f"pushes: need one list per simulation ({B}), got {len(rows)}")
@@ -283,7 +287,7 @@ def _run(plant: Plant, model: StanceModel, spec: EpisodeSpec, config: EpisodeCon
     if compiled:
         out = episode_kernel.run_rows(plant, spec.u_ff, spec.kp, spec.kd, L0, 0.0,
                                       ticks(config.tau_fb, period), ticks(config.tau_trans, period), n_ticks,
-                                      k_window, sensory_noise=config.sensory, noise_seed=config.seed or 0,
+                                      k_window, sensory_noise=config.sensory, noise_seed=plant.noise_seeds,
                                       trace=trace)
         j_stab, act_sum, n_window, final_q = out["j_stab"], out["act_sum"], out["n_window"], out["final_q"]
         if trace:
@@ -330,7 +334,7 @@ def _run_ticks(plant: Plant, spec: EpisodeSpec, config: EpisodeConfig, L0: np.nd
         n_sims=B, n_muscles=n_muscles, period=period,
         tau_fb=config.tau_fb, tau_trans=config.tau_trans,
         u_ff=spec.u_ff, kp=spec.kp, kd=spec.kd, L0=L0, v_max=plant.vmax_mps,
-        sensory_noise=config.sensory, noise_seed=config.seed or 0,
+        sensory_noise=config.sensory, noise_seed=plant.noise_seeds,
     )
     ctrl.reset(s.mt_length)
     tr = np.full((B, n_ticks + 1 if trace else 0, 2), np.nan)

@@ -150,7 +150,7 @@ def episode_row(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, statu
 
 
 def run_rows(plant, u_ff, kp, kd, L0, Ldot0, n_fb: int, n_trans: int, n_ticks: int,
-             k_window: tuple[int, int], nthread: int | None = None, sensory_noise=None, noise_seed: int = 0,
+             k_window: tuple[int, int], nthread: int | None = None, sensory_noise=None, noise_seed=0,
              trace: bool = False) -> dict[str, np.ndarray]:
     """Run the episode of every simulation of a freshly reset ``plant`` (B rows of the (B, M)
     controller arrays), on ``nthread`` threads (None → the plant's). ``sensory_noise`` =
@@ -163,6 +163,7 @@ def run_rows(plant, u_ff, kp, kd, L0, Ldot0, n_fb: int, n_trans: int, n_ticks: i
     out = {"j_stab": np.zeros(B), "act_sum": np.zeros((B, M)), "n_window": np.zeros(B, dtype=np.int64),
            "final_q": np.zeros((B, 7)), "trace": np.zeros((B, n_ticks + 1 if trace else 0, 2))}
     spar = sensory_parameters(sensory_noise, plant.control_period)
+    seeds = np.broadcast_to(np.asarray(noise_seed, dtype=np.int64), (B,))   # one per simulation
     layout = plant.layout_cached
     f64 = lambda a: np.ascontiguousarray(np.broadcast_to(a, (B, M)), dtype=float)  # noqa: E731
     u_ff, kp, kd, L0, Ldot0 = (f64(a) for a in (u_ff, kp, kd, L0, Ldot0))
@@ -173,7 +174,7 @@ def run_rows(plant, u_ff, kp, kd, L0, Ldot0, n_fb: int, n_trans: int, n_ticks: i
     def one(b: int) -> None:
         episode_row(b, plant._mptr, int(plant._dptrs[b]), plant._addrs[b], layout, *state, plant.push, plant.ground,
                     plant.motor, u_ff[b], kp[b], kd[b], L0[b], Ldot0[b], vmax, int(n_fb), int(n_trans), int(n_ticks),
-                    float(plant.control_period), kw, np.int64(noise_seed), spar, out["j_stab"], out["act_sum"],
+                    float(plant.control_period), kw, seeds[b], spar, out["j_stab"], out["act_sum"],
                     out["n_window"], out["final_q"], out["trace"])
 
     n = plant.nthread if nthread is None else max(1, int(nthread))

@@ -49,11 +49,12 @@ class NeuralController:
     def __init__(self, n_sims: int, n_muscles: int, period: float, tau_fb: float, tau_trans: float,
                  u_ff: np.ndarray, kp: np.ndarray, kd: np.ndarray, L0: np.ndarray,
                  v_max: np.ndarray, Ldot0: np.ndarray | float = 0.0, sensory_noise=None,
-                 noise_seed: int = 0) -> None:
+                 noise_seed: int | np.ndarray = 0) -> None:
         """period, tau_fb, tau_trans in s; u_ff, kp, kd, L0 (m) broadcastable to (B, M);
         v_max (M,) or (B, M) in m/s; Ldot0 (m/s, default 0 as in the paper). ``sensory_noise``:
         (NoiseChannel on L as a fraction of L0, NoiseChannel on L̇ as a fraction of V_max) or None,
-        keyed on (``noise_seed``, sensing tick, muscle) — the same draws as direct mode."""
+        keyed on (``noise_seed``, sensing tick, muscle) — the same draws as direct mode; one seed
+        or one per simulation (B,)."""
         self.n_sims = int(n_sims)
         self.n_muscles = int(n_muscles)
         self.period = float(period)
@@ -68,7 +69,7 @@ class NeuralController:
         self._trans = DelayLine(self.n_trans, self.shape)
         self._ready = False
         self._spar = sensory_parameters(sensory_noise, self.period)
-        self.noise_seed = int(noise_seed)
+        self.noise_seeds = np.broadcast_to(np.asarray(noise_seed, dtype=np.int64), (self.n_sims,)).copy()
         self._noise_state = np.zeros((self.n_sims, 2, self.n_muscles))
         self._tick = 0
 
@@ -126,7 +127,7 @@ class NeuralController:
         out_Ld = np.empty(self.shape)
         for b in range(self.n_sims):
             sensed_row(np.ascontiguousarray(L[b]), np.ascontiguousarray(Ldot[b]), self.L0[b], self.v_max[b],
-                       np.int64(self.noise_seed), int(tick), self._spar, self._noise_state[b], out_L[b], out_Ld[b])
+                       self.noise_seeds[b], int(tick), self._spar, self._noise_state[b], out_L[b], out_Ld[b])
         return out_L, out_Ld
 
     def excitation_for_future(self, L: np.ndarray, Ldot: np.ndarray, tick: int | None = None) -> np.ndarray:

@@ -132,7 +132,8 @@ class Plant:
             :class:`stance_sim.muscles.MillardMuscles`).
         motor_noise: noise on the excitation as it acts (:class:`stance_sim.noise.NoiseChannel`,
             SD in excitation units; ``motor_noise_mode`` 'additive' or 'multiplicative' (SD
-            relative to the signal)), keyed on (``noise_seed``, tick, muscle).
+            relative to the signal)), keyed on (``noise_seed``, tick, muscle); ``noise_seed`` is one
+            seed for every simulation or one per simulation (B,).
 
     Perturbations: :meth:`set_pushes` (forces on a body over a time window, per simulation) and
     :meth:`set_ground_track` (support-surface translation).
@@ -155,7 +156,7 @@ class Plant:
         newton_iters: int | None = None,
         motor_noise: NoiseChannel | None = None,
         motor_noise_mode: str = "additive",
-        noise_seed: int = 0,
+        noise_seed: int | np.ndarray = 0,
     ) -> None:
         if n_sims < 1:
             raise ValueError(f"n_sims must be >= 1, got {n_sims}")
@@ -264,11 +265,12 @@ class Plant:
             raise ValueError(f"motor_noise_mode must be one of {MOTOR_MODES}, got {motor_noise_mode!r}")
         self.motor_noise = motor_noise or NoiseChannel()
         self.motor_noise_mode = motor_noise_mode
-        self.noise_seed = check_seed(noise_seed)
+        seeds = np.broadcast_to(np.asarray(noise_seed, dtype=object), (B,))
+        self.noise_seeds = np.array([check_seed(s) for s in seeds], dtype=np.int64)
         par = np.concatenate([self.motor_noise.packed(self.control_period),
                               [float(MOTOR_MODES.index(motor_noise_mode))]])
-        #: (seed, [sd, a, b, mode], filter state (B, M)) of the motor noise (stance_sim.tick)
-        self.motor = (np.int64(self.noise_seed), par, np.zeros((B, M)))
+        #: (seeds (B,), [sd, a, b, mode], filter state (B, M)) of the motor noise (stance_sim.tick)
+        self.motor = (self.noise_seeds, par, np.zeros((B, M)))
         self.time = 0.0
         self._k = 0
         self._last_sensing: Sensing | None = None

@@ -97,7 +97,7 @@ class ReferencePhysics:
             seed, par, state = p.motor
             if par[0] > 0.0:
                 n_u = np.empty(p.n_muscles)
-                noise_row(seed, int(p.steps[b]) // p.substeps, STREAM_MOTOR, par[1], par[2], state[b], n_u)
+                noise_row(seed[b], int(p.steps[b]) // p.substeps, STREAM_MOTOR, par[1], par[2], state[b], n_u)
                 p.exc[b] = p.exc[b] + par[0] * n_u if par[3] == 0.0 else p.exc[b] * (1.0 + par[0] * n_u)
             diverged = False
             for _ in range(p.substeps):

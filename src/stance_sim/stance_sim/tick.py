@@ -33,7 +33,7 @@ Arrays of the plant (see :class:`stance_sim.plant.Plant`), B simulations:
 Perturbations (``push`` (B, P, 6): per simulation, body id, force x/y/z N, first and end physics
 step; ``ground`` (N, 2): support-surface x position m and velocity m/s per physics step) are
 optional: empty arrays mean none, and then the arithmetic is exactly the unperturbed one.
-Motor noise (``motor`` = (seed, [sd, a, b, mode], state (B, M))) is added to the tick's
+Motor noise (``motor`` = (seeds (B,), [sd, a, b, mode], state (B, M))) is added to the tick's
 excitation before it acts, keyed on (seed, tick, muscle) (:mod:`stance_sim.noise`): additive
 (mode 0) u + sd·n or scaled (mode 1) u·(1 + sd·n); sd = 0 adds nothing.
 """
@@ -118,7 +118,7 @@ def plant_tick(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, status
     m_seed, m_par, m_state = motor
     if m_par[0] > 0.0:
         n_u = np.empty(M)
-        noise.noise_row(m_seed, steps[b] // idim[_NSUB], noise.STREAM_MOTOR, m_par[1], m_par[2], m_state[b], n_u)
+        noise.noise_row(m_seed[b], steps[b] // idim[_NSUB], noise.STREAM_MOTOR, m_par[1], m_par[2], m_state[b], n_u)
         for j in range(M):
             if m_par[3] == 0.0:
                 exc[b, j] = exc[b, j] + m_par[0] * n_u[j]
