@@ -39,7 +39,7 @@ def test_two_namespaced_graphs_match_direct_mode_bit_for_bit(ros_domain, model):
     from stance_optimizer.graph_backend import GraphBackend, LocalGraphs
     from stance_optimizer.kernels import unpack_episode_results
 
-    header, rows = _rows(model, [1.0, 0.02, 3.0, 1.0], window=(0.1, DURATION))
+    header, rows = _rows(model, [1.0, 0.02, 10.0, 1.0], window=(0.1, DURATION))   # ×10: falls
     ref = unpack_episode_results(*DirectBackend(nthread=1).run("episode", header, rows))
     with LocalGraphs(2) as graphs, GraphBackend(graphs.namespaces, model) as backend:
         res = unpack_episode_results(*backend.run("episode", header, rows))

@@ -36,8 +36,9 @@ class PDControllerNode(Node):
     def __init__(self, node_name: str = "stance_pd_controller", *, context=None,
                  parameter_overrides=None, cli_args=None) -> None:
         overrides = list(parameter_overrides or [])
-        if not any(p.name == "use_sim_time" for p in overrides):
-            overrides.append(Parameter("use_sim_time", value=True))
+        # use_sim_time stays false unless asked for: the controller runs on the stamps of the
+        # muscle states, and following /clock (1 kHz) cost it ~40 % of the graph's throughput
+        # (bench/RESULTS.md, "Live graph"); with use_sim_time true its log times are sim time.
         super().__init__(node_name, context=context, parameter_overrides=overrides,
                          cli_args=cli_args)
         self.declare_parameter("kp", 2.0)
