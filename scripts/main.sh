@@ -22,7 +22,11 @@ export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$(( (RANDOM % 90) + 5 ))}"
 export MPLBACKEND=Agg
 mkdir -p "$OUT"
 echo "stance: live graph, preset $PRESET, ${DURATION} s, output $OUT (ROS_DOMAIN_ID=$ROS_DOMAIN_ID)"
-"$ROOT/.venv/bin/stance-graph" --preset "$PRESET" --duration "$DURATION" --record "$OUT/bag"
+# the per-tick streams (clock, muscle states, excitation) at 1 kHz, the display topics (CoM, CoP,
+# joints, activation, fibres, ground reactions) every 2nd tick: the report's numbers agree with a
+# 1 kHz recording to 6.5e-4 relative (bench/RESULTS.md, "Main job"), and the graph runs faster
+"$ROOT/.venv/bin/stance-graph" --preset "$PRESET" --duration "$DURATION" --record "$OUT/bag" \
+  --plant-param display_decimation:=2
 "$ROOT/.venv/bin/stance-eval" report "$OUT/bag" --out "$OUT/report"
 # watch it: a 10 s clip from the analysis window (or the whole run if it is shorter) and a frame strip
 RENDER=("$ROOT/.venv/bin/stance-render" "$OUT/bag" --out "$OUT/report/stance.mp4" --strip "$OUT/report/frames.png")
