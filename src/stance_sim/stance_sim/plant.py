@@ -523,6 +523,26 @@ class Plant:
         return self.act
 
     def _sensing(self, copy: bool = True) -> Sensing:
+        if not copy:
+            return self._view_sensing()
+        return self._build_sensing(True)
+
+    def _view_sensing(self) -> Sensing:
+        """The Sensing of views, built once; only its time and failure fields change per tick."""
+        v = getattr(self, "_views_cache", None)
+        if v is None:
+            v = self._views_cache = self._build_sensing(False)
+        v.t[:] = self.time
+        np.not_equal(self.status[:, 0], 0, out=v.failed)
+        if v.failed.any():
+            v.fail_time[:] = self.fail_time
+            v.fail_reason[:] = self.fail_reason
+        else:
+            v.fail_time[:] = np.nan
+            v.fail_reason[:] = [""] * self.n_sims
+        return v
+
+    def _build_sensing(self, copy: bool) -> Sensing:
         buf = self._sense_buf
         sl = self._slices
         B = self.n_sims
