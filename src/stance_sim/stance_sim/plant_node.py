@@ -561,9 +561,11 @@ class PlantNode(Node):
     # ------------------------------------------------------------------ publishing
     def _publish_tick(self, s, k: int) -> None:
         ns = k * self._per_ns
-        self._sim_clock.set_ros_time_override(Time(nanoseconds=ns, clock_type=ClockType.ROS_TIME))
-        rc.set_stamp(self._m_clock.clock, ns)
-        self._pub_clock.publish(self._m_clock)
+        if k % 10 == 0:   # the node's own clock (its log stamps) follows sim time to 10 ticks
+            self._sim_clock.set_ros_time_override(Time(nanoseconds=ns, clock_type=ClockType.ROS_TIME))
+        if self._pub_clock.get_subscription_count():   # /clock only while someone listens
+            rc.set_stamp(self._m_clock.clock, ns)
+            self._pub_clock.publish(self._m_clock)
         m = self._m_muscle
         rc.fill_joint_state(m, ns, None, s.mt_length[0], s.mt_velocity[0], s.tendon_force[0])
         self._pub_muscle.publish(m)
