@@ -96,3 +96,32 @@ def test_push_topic_acts_as_the_direct_mode_push(ros_domain, model, preset):
 
     rec, plant, _ = _run_graph(ros_domain, preset, before_start=publish_push)
     gc.assert_matches(rec, ref, plant)
+
+
+def test_preset_noise_section_drives_direct_mode_and_the_nodes(ros_domain, model, preset, tmp_path):
+    """A preset carrying noise: stance-episode's config and the two nodes (no noise parameters
+    given) run the same noisy episode as EpisodeConfig with those values, bit for bit."""
+    import yaml
+
+    from stance_sim.preset import load_preset
+
+    doc = yaml.safe_load(open(preset))
+    doc["noise"] = {"seed": NOISE["seed"], "sensory_noise": NOISE["sensory_noise"],
+                    "sensory_velocity_noise": NOISE["sensory_velocity_noise"],
+                    "motor_noise": NOISE["motor_noise"], "noise_cutoff_hz": NOISE["noise_cutoff_hz"]}
+    noisy = tmp_path / "noisy.yaml"
+    noisy.write_text(yaml.safe_dump(doc))
+    assert load_preset(noisy).noise["motor_noise_mode"] == "additive"
+    ref = _direct(model, str(noisy), **NOISE)
+    rec, plant, ctrl = _run_graph(ros_domain, str(noisy))
+    gc.assert_matches(rec, ref, plant)
+
+    from stance_controller import episode_cli
+
+    args = episode_cli._parser().parse_args(["--preset", str(noisy), "--duration", str(DURATION)])
+    _m, _spec, cfg, _info = episode_cli.build(args)
+    assert (cfg.seed, cfg.sensory_noise, cfg.motor_noise, cfg.noise_cutoff_hz) == (
+        NOISE["seed"], NOISE["sensory_noise"], NOISE["motor_noise"], NOISE["noise_cutoff_hz"])
+    args = episode_cli._parser().parse_args(["--preset", str(noisy), "--motor-noise", "0", "--seed", "3"])
+    _m, _spec, cfg, _info = episode_cli.build(args)
+    assert cfg.motor_noise == 0.0 and cfg.seed == 3 and cfg.sensory_noise == NOISE["sensory_noise"]

@@ -95,6 +95,10 @@ def preset_parameter_values(path: str, model, period: float | None = None) -> di
     out.update({f"objective_posture.{j}": float(v)
                 for j, v in zip(JOINT_NAMES, p.posture_array("objective"))})
     out["tau_fb"], out["tau_trans"] = float(p.tau_fb), float(p.tau_trans)
+    n = p.noise or {}
+    for k in ("sensory_noise", "sensory_velocity_noise", "noise_cutoff_hz"):
+        out[k] = float(n.get(k, 0.0))   # a preset without a noise section means no noise
+    out["noise_seed"] = int(n.get("seed", 0))
     return out
 
 
@@ -130,14 +134,16 @@ class ControllerNode(Node):
         base.update({f"u_ff.{p}": 0.0 for p in self.model.pair_names})
         base.update({f"gains.{g}": 0.0 for g in gains_mod.GAIN_NAMES})
         base.update({f"objective_posture.{j}": 0.0 for j in JOINT_NAMES})
+        seed0 = 0
         if preset:
             base.update(preset_parameter_values(preset, self.model))
+            seed0 = int(base.pop("noise_seed"))
         units = {"control_period": "s", "tau_fb": "s", "tau_trans": "s", "noise_cutoff_hz": "Hz",
                  "sensory_noise": "fraction of L0", "sensory_velocity_noise": "fraction of V_max"}
         for name, value in base.items():
             unit = units.get(name, "rad" if name.startswith("objective_posture.") else "1")
             d(name, float(value), ParameterDescriptor(description=f"{name} [{unit}]"))
-        d("noise_seed", 0, ParameterDescriptor(description="seed of the sensory noise, keyed on (seed, tick, muscle)"))
+        d("noise_seed", seed0, ParameterDescriptor(description="seed of the sensory noise, keyed on (seed, tick, muscle)"))
         self.config = ControllerConfig(self._values({}), self.model)  # raises naming the field
         self._pending = self.config
         self.add_pre_set_parameters_callback(self._expand_preset)
@@ -177,7 +183,8 @@ class ControllerNode(Node):
                 except Exception:
                     return out  # the on-set callback reports the error
                 given = {q.name for q in params}
-                out += [Parameter(n, value=float(v)) for n, v in vals.items() if n not in given]
+                out += [Parameter(n, value=int(v) if n == "noise_seed" else float(v))
+                        for n, v in vals.items() if n not in given]
         return out
 
     def _on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:

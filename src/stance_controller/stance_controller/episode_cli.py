@@ -66,16 +66,17 @@ def _parser() -> argparse.ArgumentParser:
                    help="multiply each copy's 18 gains by U(1-F, 1+F) per gain (needs --seed)")
     p.add_argument("--threads", type=int, default=None, metavar="T",
                    help="threads for the batch (default min(N, 2))")
-    n = p.add_argument_group("noise (seeded by --seed; every sample keyed on (seed, tick, muscle))")
-    n.add_argument("--sensory-noise", type=float, default=0.0, metavar="SD",
+    n = p.add_argument_group("noise (seeded by --seed; every sample keyed on (seed, tick, muscle); "
+                             "default: the preset's noise section, else none)")
+    n.add_argument("--sensory-noise", type=float, default=None, metavar="SD",
                    help="noise on the sensed MT length before the sensory delay, SD as a fraction of L0")
-    n.add_argument("--sensory-velocity-noise", type=float, default=0.0, metavar="SD",
+    n.add_argument("--sensory-velocity-noise", type=float, default=None, metavar="SD",
                    help="noise on the sensed MT velocity, SD as a fraction of V_max")
-    n.add_argument("--motor-noise", type=float, default=0.0, metavar="SD",
+    n.add_argument("--motor-noise", type=float, default=None, metavar="SD",
                    help="noise on the excitation as it acts (SD in excitation units, or relative "
                         "with --motor-noise-mode multiplicative)")
-    n.add_argument("--motor-noise-mode", choices=("additive", "multiplicative"), default="additive")
-    n.add_argument("--noise-cutoff-hz", type=float, default=0.0, metavar="HZ",
+    n.add_argument("--motor-noise-mode", choices=("additive", "multiplicative"), default=None)
+    n.add_argument("--noise-cutoff-hz", type=float, default=None, metavar="HZ",
                    help="low-pass (coloured) noise with this cut-off; 0 = white (default)")
     q = p.add_argument_group("perturbations and strength")
     q.add_argument("--push", nargs=4, action="append", default=[], metavar=("BODY", "FORCE_N", "START_S", "DURATION_S"),
@@ -176,6 +177,8 @@ def build(args: argparse.Namespace):
             spheres = tuple(names)
     window = None
     info: dict[str, Any] = {}
+    from stance_sim.preset import NOISE_DEFAULTS  # noqa: PLC0415
+    preset_noise: dict[str, Any] = dict(NOISE_DEFAULTS)
     if args.preset is not None:
         path = Path(args.preset)
         if not path.is_file():
@@ -187,6 +190,8 @@ def build(args: argparse.Namespace):
         gains = np.atleast_2d(pre.gains_array())
         q_init, q_obj = pre.posture_array("initial"), pre.posture_array("objective")
         a0 = u.copy()
+        if pre.noise is not None:
+            preset_noise = dict(pre.noise, from_preset=True)
         tau_fb = pre.tau_fb if tau_fb is None else tau_fb
         tau_tr = pre.tau_trans if tau_tr is None else tau_tr
         info.update(mode="preset", preset=str(path), preset_name=pre.name)
@@ -208,13 +213,18 @@ def build(args: argparse.Namespace):
     if args.posture is not None:
         q_init = q_obj = np.radians(np.asarray(args.posture, dtype=float))
     record_every = args.record_every if args.record_every is not None else (1 if args.out else 0)
+    noise = dict(preset_noise)
+    for key in ("sensory_noise", "sensory_velocity_noise", "motor_noise", "motor_noise_mode", "noise_cutoff_hz"):
+        if getattr(args, key) is not None:
+            noise[key] = getattr(args, key)
+    seed = args.seed if args.seed is not None else (noise["seed"] if preset_noise.get("from_preset") else None)
     cfg = EpisodeConfig(duration=args.duration, control_period=period,
                         tau_fb=0.04 if tau_fb is None else tau_fb,
                         tau_trans=0.04 if tau_tr is None else tau_tr, tendon=args.tendon,
                         activation_window=window, record_every=record_every,
-                        failure_spheres=spheres, seed=args.seed, sensory_noise=args.sensory_noise,
-                        sensory_velocity_noise=args.sensory_velocity_noise, motor_noise=args.motor_noise,
-                        motor_noise_mode=args.motor_noise_mode, noise_cutoff_hz=args.noise_cutoff_hz,
+                        failure_spheres=spheres, seed=seed, sensory_noise=noise["sensory_noise"],
+                        sensory_velocity_noise=noise["sensory_velocity_noise"], motor_noise=noise["motor_noise"],
+                        motor_noise_mode=noise["motor_noise_mode"], noise_cutoff_hz=noise["noise_cutoff_hz"],
                         strength=args.strength, pushes=tuple(pushes),
                         ground_shift=None if args.ground_shift is None else tuple(args.ground_shift))
     if pushes:

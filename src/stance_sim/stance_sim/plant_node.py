@@ -272,7 +272,7 @@ class PlantNode(Node):
     def _build_plant(self) -> None:
         s = self._settings
         key = (s["model"], s["muscle_set"], s["tendon"], s["limit_forces"], s["timestep"], s["control_period"],
-               s["motor_noise"], s["motor_noise_mode"], s["noise_cutoff_hz"], s["noise_seed"])
+               s["motor_noise"], s["motor_noise_mode"], s["noise_cutoff_hz"], s["noise_seed"], s["preset"])
         if key == self._plant_key:
             return
         from stance_sim.model import load_model
@@ -285,11 +285,18 @@ class PlantNode(Node):
         self._model = model
         from stance_sim.noise import NoiseChannel
 
+        motor = (float(s["motor_noise"]), s["motor_noise_mode"], float(s["noise_cutoff_hz"]), int(s["noise_seed"]))
+        if motor[0] == 0.0 and s["preset"]:   # the preset's motor noise, unless motor_noise is set
+            from stance_sim.preset import load_preset
+
+            pn = load_preset(s["preset"], pair_names=list(model.pair_names)).noise
+            if pn is not None and pn["motor_noise"] > 0:
+                motor = (pn["motor_noise"], pn["motor_noise_mode"], pn["noise_cutoff_hz"], int(pn["seed"]))
         self._plant = Plant(model, n_sims=1, dt=s["timestep"], control_period=s["control_period"],
                             tendon=s["tendon"], nthread=1,
                             limit_forces=None if s["limit_forces"] else False,
-                            motor_noise=NoiseChannel(float(s["motor_noise"]), float(s["noise_cutoff_hz"])),
-                            motor_noise_mode=s["motor_noise_mode"], noise_seed=int(s["noise_seed"]))
+                            motor_noise=NoiseChannel(motor[0], motor[2]), motor_noise_mode=motor[1],
+                            noise_seed=motor[3])
         self._plant_key = key
         self.muscle_names = list(model.muscle_names)
         self._muscle_index = rc.name_index(self.muscle_names)

@@ -40,7 +40,11 @@ JOINT_NAMES: tuple[str, ...] = (
 )
 N_PAIRS = 35
 KINDS = PRESET_KINDS
-TOP_KEYS = ("name", "kind", "model", "muscle_set", "delays", "posture", "u_ff", "gains", "provenance")
+TOP_KEYS = ("name", "kind", "model", "muscle_set", "delays", "posture", "u_ff", "gains", "noise", "provenance")
+#: the optional noise section: its keys and defaults (units: fractions of L0 and V_max for the
+#: sensory channels, excitation units for the motor channel, Hz; docs in models/presets/SCHEMA.md)
+NOISE_DEFAULTS = {"seed": 0, "sensory_noise": 0.0, "sensory_velocity_noise": 0.0, "motor_noise": 0.0,
+                  "motor_noise_mode": "additive", "noise_cutoff_hz": 0.0}
 _NAME_RE = re.compile(r"^[A-Za-z0-9_.\-]+$")
 
 
@@ -146,6 +150,8 @@ class Preset:
     model: str = "stance70"
     muscle_set: str = "gait2392"
     provenance: dict[str, Any] = field(default_factory=dict)
+    #: the noise section (NOISE_DEFAULTS keys) or None when the preset has none (no noise)
+    noise: dict[str, Any] | None = None
 
     @property
     def complete(self) -> bool:
@@ -180,6 +186,8 @@ class Preset:
         if self.u_ff is not None:
             d["u_ff"] = dict(self.u_ff)
         d["gains"] = dict(self.gains)
+        if self.noise is not None:
+            d["noise"] = dict(self.noise)
         d["provenance"] = dict(self.provenance)
         return d
 
@@ -236,9 +244,31 @@ def validate(doc: Any, pair_names: Sequence[str] | None = None, period: float | 
     gains = validate_gains(d["gains"])
     prov = d.get("provenance") or {}
     prov = dict(_mapping(prov, "provenance"))
+    noise = validate_noise(d["noise"]) if d.get("noise") is not None else None
     return Preset(name=name, kind=kind, model=d["model"], muscle_set=d["muscle_set"], tau_fb=tau_fb,
                   tau_trans=tau_trans, initial_posture=initial, objective_posture=objective,
-                  u_ff=u_ff, gains=gains, provenance=prov)
+                  u_ff=u_ff, gains=gains, provenance=prov, noise=noise)
+
+
+def validate_noise(section: Any) -> dict[str, Any]:
+    """The noise section with every key of NOISE_DEFAULTS (PresetError naming a bad field)."""
+    m = _mapping(section, "noise")
+    unknown = [k for k in m if k not in NOISE_DEFAULTS]
+    if unknown:
+        raise PresetError(f"noise: unknown fields {unknown} (allowed: {list(NOISE_DEFAULTS)})")
+    out = dict(NOISE_DEFAULTS)
+    out.update(m)
+    seed = out["seed"]
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2 ** 63:
+        raise PresetError(f"noise.seed: an integer in [0, 2^63), got {seed!r}")
+    for k in ("sensory_noise", "sensory_velocity_noise", "motor_noise", "noise_cutoff_hz"):
+        v = _number(out[k], f"noise.{k}")
+        if v < 0:
+            raise PresetError(f"noise.{k}: must be ≥ 0, got {v!r}")
+        out[k] = v
+    if out["motor_noise_mode"] not in ("additive", "multiplicative"):
+        raise PresetError(f"noise.motor_noise_mode: 'additive' or 'multiplicative', got {out['motor_noise_mode']!r}")
+    return out
 
 
 def load_preset(path: str | Path, pair_names: Sequence[str] | None = None,
