@@ -1,18 +1,20 @@
 #!/usr/bin/env bash
 # The main job: bootstrap .venv, run the live ROS 2 graph (plant + controller + recorder) with the
 # shipped preset for 60 s of simulated time, then write the evaluation report of the recorded bag.
-#   scripts/main.sh [--preset PATH] [--duration S] [--out DIR]
+#   scripts/main.sh [--preset PATH] [--duration S] [--out DIR] [--full]   (--full: every topic at 1 kHz)
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$ROOT/scripts/bootstrap.sh"
 PRESET="$ROOT/models/presets/default.yaml"
 DURATION=60
+FULL=0
 OUT="$ROOT/runs/main-$(date -u +%Y%m%dT%H%M%SZ)"
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --preset) PRESET="$2"; shift 2;;
     --duration) DURATION="$2"; shift 2;;
     --out) OUT="$2"; shift 2;;
+    --full) FULL=1; shift;;
     -h|--help) sed -n 2,4p "$0"; exit 0;;
     *) echo "unknown option $1" >&2; exit 2;;
   esac
@@ -22,11 +24,20 @@ export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$(( (RANDOM % 90) + 5 ))}"
 export MPLBACKEND=Agg
 mkdir -p "$OUT"
 echo "stance: live graph, preset $PRESET, ${DURATION} s, output $OUT (ROS_DOMAIN_ID=$ROS_DOMAIN_ID)"
-# the per-tick streams (clock, muscle states, excitation) at 1 kHz, the display topics (CoM, CoP,
-# joints, activation, fibres, ground reactions) every 2nd tick: the report's numbers agree with a
-# 1 kHz recording to 6.5e-4 relative (bench/RESULTS.md, "Main job"), and the graph runs faster
-"$ROOT/.venv/bin/stance-graph" --preset "$PRESET" --duration "$DURATION" --record "$OUT/bag" \
-  --plant-param display_decimation:=2
+# What the report and the video read, and at which rate: /clock at 1 kHz, the status, and CoM,
+# CoM velocity, CoP, joint states, activation and the two ground reactions every 2nd tick (500 Hz):
+# the report's numbers agree with a full 1 kHz recording to 6.5e-4 relative (bench/RESULTS.md,
+# "Main job"). --full records every graph topic at 1 kHz (muscle states, excitation, fibres too).
+if [[ "$FULL" == 1 ]]; then
+  RECORD=()
+else
+  RECORD=(--plant-param display_decimation:=2 --record-arg=--no-discover --record-arg=--topics)
+  for t in /clock /stance/status /joint_states /stance/activation /stance/com /stance/com_velocity \
+           /stance/cop /stance/grf/right /stance/grf/left; do
+    RECORD+=(--record-arg="$t")
+  done
+fi
+"$ROOT/.venv/bin/stance-graph" --preset "$PRESET" --duration "$DURATION" --record "$OUT/bag" "${RECORD[@]}"
 "$ROOT/.venv/bin/stance-eval" report "$OUT/bag" --out "$OUT/report"
 # watch it: a 10 s clip from the analysis window (or the whole run if it is shorter) and a frame strip
 RENDER=("$ROOT/.venv/bin/stance-render" "$OUT/bag" --out "$OUT/report/stance.mp4" --strip "$OUT/report/frames.png")
