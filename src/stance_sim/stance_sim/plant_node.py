@@ -103,6 +103,7 @@ class PlantNode(Node):
         self._sim_clock._set_ros_time_is_active(True)
 
         self._pub_clock = self.create_publisher(ClockMsg, rc.TOPIC_CLOCK, rc.QOS_CLOCK)
+        self._clock_listened = True
         self._pub_muscle = self.create_publisher(JointState, rc.TOPIC_MUSCLE_STATES, rc.QOS_STREAM)
         self._pub_fiber = self.create_publisher(JointState, rc.TOPIC_FIBER_STATES, rc.QOS_DISPLAY)
         self._pub_act = self.create_publisher(JointState, rc.TOPIC_ACTIVATION, rc.QOS_DISPLAY)
@@ -570,7 +571,9 @@ class PlantNode(Node):
         ns = k * self._per_ns
         if k % 10 == 0:   # the node's own clock (its log stamps) follows sim time to 10 ticks
             self._sim_clock.set_ros_time_override(Time(nanoseconds=ns, clock_type=ClockType.ROS_TIME))
-        if self._pub_clock.get_subscription_count():   # /clock only while someone listens
+        if k % 50 == 0:   # /clock only while someone listens (asking rcl costs ~18 µs: every 50 ticks)
+            self._clock_listened = self._pub_clock.get_subscription_count() > 0
+        if self._clock_listened:
             rc.set_stamp(self._m_clock.clock, ns)
             self._pub_clock.publish(self._m_clock)
         m = self._m_muscle
