@@ -39,7 +39,7 @@ class EpisodeWorker:
     """Wraps a node: request callback → kernel → response. ``exit_after`` is fault injection:
     after answering that many requests the worker leaves the graph (without answering) on the next one.
 
-    ROS parameter ``nthread`` (int, 0 = automatic): MuJoCo batch threads of the episode kernel,
+    ROS parameter ``nthread`` (int, 0 = automatic): threads of the episode kernel (compiled episodes),
     applied from the next request; ``nthread`` given here is its default."""
 
     def __init__(self, node: Any, kernels: dict[str, Callable[[np.ndarray, np.ndarray], np.ndarray]],
@@ -53,7 +53,7 @@ class EpisodeWorker:
         self.leave_requested = False
         default = check_nthread(0 if nthread is None else nthread)
         node.declare_parameter("nthread", default, ParameterDescriptor(
-            description="MuJoCo batch threads of the episode kernel (0 = automatic: min(rows, 2)); "
+            description="threads of the episode kernel (compiled episodes) (0 = automatic: min(rows, 2)); "
                         "applies from the next request"))
         self._apply_nthread(check_nthread(node.get_parameter("nthread").value))
         node.add_on_set_parameters_callback(self._on_set_parameters)
