@@ -37,6 +37,8 @@ from typing import Any, Callable
 
 import numpy as np
 
+from .checkpoint import save_json_atomic
+
 #: Default axes: F0 × 1.0 … 0.6 and +0 … +60 ms in 10 ms steps (includes +0, +20, +40, +60).
 DEFAULT_STRENGTHS = (1.0, 0.9, 0.8, 0.7, 0.6)
 DEFAULT_EXTRA_DELAYS = (0.0, 0.01, 0.02, 0.03, 0.04, 0.05, 0.06)
@@ -149,24 +151,6 @@ def episode_config(grid: GridSpec, preset: Any, ep: Episode):
     tau_trans = round(float(preset.tau_trans) + ep.extra_delay, 6)
     return EpisodeConfig(duration=grid.duration, tau_fb=preset.tau_fb, tau_trans=tau_trans,
                          strength=ep.strength, **noise)
-
-
-def save_json_atomic(path: str | os.PathLike, doc: Any) -> None:
-    """Write ``doc`` as JSON so that a reader (or a crash) only ever sees the old or the new file."""
-    path = pathlib.Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as fh:
-            json.dump(doc, fh, indent=1)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, 0o644)  # mkstemp's 0600 would make the result private to its writer
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def _identity(grid: GridSpec) -> dict[str, Any]:
