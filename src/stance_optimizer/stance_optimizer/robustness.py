@@ -30,7 +30,6 @@ import hashlib
 import json
 import os
 import pathlib
-import tempfile
 import threading
 import time
 from typing import Any, Callable
