@@ -162,6 +162,11 @@ class GraphEpisodes:
         while time.monotonic() < end:
             missing = [c.srv_name for s in self.slots for c in s.clients() if not c.service_is_ready()]
             if not missing:
+                # service_is_ready() sees the server's request reader; the server's matching of our
+                # response reader can lag (a response sent before it is lost): give it time
+                settle = time.monotonic() + 1.0
+                while time.monotonic() < settle:
+                    self.ex.spin_once(timeout_sec=0.05)
                 return
             if self.alive is not None:
                 self.alive()
