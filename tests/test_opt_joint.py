@@ -8,10 +8,11 @@ import pathlib
 import signal
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
+
+from proc_util import kill_when
 
 from stance_optimizer import checkpoint
 from stance_optimizer import joint_design as JD
@@ -149,17 +150,7 @@ def test_joint_cli_resumes_bit_identically_after_kill9(tmp_path):
     env = dict(os.environ)
     proc = subprocess.Popen([sys.executable, "-m", "stance_optimizer.cli", *_cli_args(killed)], env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    try:
-        t_end = time.monotonic() + 120
-        while time.monotonic() < t_end and proc.poll() is None:
-            if ck.exists() and len(checkpoint.load(ck)["history"]) >= 1:
-                break
-            time.sleep(0.01)
-        proc.send_signal(signal.SIGKILL)
-        proc.wait(10)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
+    kill_when(proc, lambda: ck.exists() and len(checkpoint.load(ck)["history"]) >= 1)
     assert proc.returncode == -signal.SIGKILL, "the run should have been killed, not finished"
     done = len(checkpoint.load(ck)["history"])
     assert 1 <= done < 4 and not (killed / "joint_w10_candidates.json").exists()

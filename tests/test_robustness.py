@@ -9,10 +9,11 @@ import pathlib
 import signal
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
+
+from proc_util import kill_when
 
 from stance_optimizer import robustness as R
 
@@ -101,17 +102,7 @@ def test_cli_resumes_after_kill9_to_the_same_table(tmp_path):
     env = dict(os.environ, MPLBACKEND="Agg")
     proc = subprocess.Popen([sys.executable, "-m", "stance_optimizer.cli", *_cli(killed)], env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    try:
-        t_end = time.monotonic() + 120
-        while time.monotonic() < t_end and proc.poll() is None:
-            if ck.exists() and len(json.loads(ck.read_text())["episodes"]) >= 1:
-                break
-            time.sleep(0.005)
-        proc.send_signal(signal.SIGKILL)
-        proc.wait(10)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
+    kill_when(proc, lambda: ck.exists() and len(json.loads(ck.read_text())["episodes"]) >= 1, poll=0.005)
     assert proc.returncode == -signal.SIGKILL, "the run should have been killed, not finished"
     done = len(json.loads(ck.read_text())["episodes"])
     assert 1 <= done < 6 and not (killed / "robustness_default.json").exists()

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import pathlib
+import shutil
 
 import numpy as np
 
@@ -221,7 +222,6 @@ def survival_map_section(path: str | pathlib.Path, out: pathlib.Path) -> tuple[s
     """(markdown, files copied into ``out``) for one survival-map result file: its command, table
     and heat map (copied beside the report). ValueError naming the file when it is not one."""
     import json
-    import shutil
     path = pathlib.Path(path)
     try:
         doc = json.loads(path.read_text())
@@ -229,14 +229,22 @@ def survival_map_section(path: str | pathlib.Path, out: pathlib.Path) -> tuple[s
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise ValueError(f"robustness: {path} is not a survival-map result ({exc})") from None
     L = [f"## Survival map: `{pathlib.Path(preset).name}`", "", f"From `{path.name}`, made by `{command}`.", "", table]
-    files = []
-    fig = path.parent / str(doc.get("figure", ""))
-    if doc.get("figure") and fig.is_file():
-        if fig.resolve() != (out / fig.name).resolve():
-            shutil.copyfile(fig, out / fig.name)
-        files.append(fig.name)
-        L += [f"![survival map]({fig.name})", ""]
+    files = _embed_figure(path.parent, doc.get("figure"), out, "survival map", L)
     return "\n".join(L) + "\n", files
+
+
+def _embed_figure(folder: pathlib.Path, name, out: pathlib.Path, alt: str, lines: list[str]) -> list[str]:
+    """Copy a study's figure ``folder/name`` (if named and present) into ``out``, append its
+    markdown image to ``lines``; returns the copied file names."""
+    if not name:
+        return []
+    fig = folder / str(name)
+    if not fig.is_file():
+        return []
+    if fig.resolve() != (out / fig.name).resolve():
+        shutil.copyfile(fig, out / fig.name)
+    lines += [f"![{alt}]({fig.name})", ""]
+    return [fig.name]
 
 
 def write_report(rec: StanceRecording, out: str | pathlib.Path, window=metrics.DEFAULT_WINDOW,
@@ -285,7 +293,6 @@ def push_study_section(source: str | pathlib.Path, out: pathlib.Path) -> tuple[s
     command, bisection and response tables and perturbation-response figure; ("", []) when
     there is none. ValueError naming the file when it is not a finished push study."""
     import json
-    import shutil
     src = pathlib.Path(source)
     path = (src if src.is_dir() else src.parent) / PUSH_STUDY_FILE
     if not path.is_file():
@@ -299,11 +306,5 @@ def push_study_section(source: str | pathlib.Path, out: pathlib.Path) -> tuple[s
          "\"fell\" = a failure event (heel or toe contact lost, CoM too low); recovery = back within twice the "
          "quiet-stance CoM range R_q of the unpushed run and staying there for at least 1 s to the end "
          "(docs/perturbations.md).", "", table]
-    files = []
-    fig = path.parent / str(summary.get("figure", ""))
-    if summary.get("figure") and fig.is_file():
-        if fig.resolve() != (out / fig.name).resolve():
-            shutil.copyfile(fig, out / fig.name)
-        files.append(fig.name)
-        L += [f"![push response]({fig.name})", ""]
+    files = _embed_figure(path.parent, summary.get("figure"), out, "push response", L)
     return "\n".join(L) + "\n", files
