@@ -373,9 +373,9 @@ class Plant:
         self.motor[2][:] = 0.0
         rows = np.arange(self.n_sims, dtype=np.int64)
         if self.backend == "numba":
-            tick.settle_rows(rows, self._addrs, self.layout(), self.act, self.fib, self.ft, self.sph, self.wr,
+            tick.settle_rows(rows, self._addrs, self.layout_cached, self.act, self.fib, self.ft, self.sph, self.wr,
                              self.steps, self.ground, self.muscles.tol, self.muscles.max_extra_iters)
-            tick.sense_rows(rows, self._addrs, self.layout(), self.sph, self._sense_buf)
+            tick.sense_rows(rows, self._addrs, self.layout_cached, self.sph, self._sense_buf)
         else:
             self._reference.settle(rows)
             self._reference.sense(rows, self._sense_buf)
