@@ -18,9 +18,7 @@ import pathlib
 
 import numpy as np
 
-from stance_controller.episode import EpisodeSpec
-from stance_controller.gains import expand_gains
-from stance_controller.neural import expand_pairs
+from stance_controller.episode import preset_episode
 from stance_controller.preset import load_preset
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
@@ -40,13 +38,8 @@ def preset_path(name: str) -> pathlib.Path:
 def preset_spec(model, name: str, B: int):
     """(EpisodeSpec of B identical rows, loaded preset) of a kind-full preset."""
     p = load_preset(preset_path(name), pair_names=list(model.pair_names))
-    u = np.repeat(expand_pairs(p.u_ff_array(list(model.pair_names)), model.pair_index), B, axis=0)
-    g = np.repeat(p.gains_array()[None], B, axis=0)
-    kp, kd = expand_gains(g, model.groups)
-    qi = np.repeat(p.posture_array("initial")[None], B, axis=0)
-    qo = np.repeat(p.posture_array("objective")[None], B, axis=0)
-    return EpisodeSpec(initial_posture=qi, objective_posture=qo, initial_activation=u.copy(), u_ff=u,
-                       kp=kp, kd=kd), p
+    spec, _ = preset_episode(model, p, B)
+    return spec, p
 
 
 class Checkpoint:

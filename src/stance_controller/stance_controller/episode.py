@@ -31,7 +31,11 @@ from stance_sim.plant import Plant, Sensing, ground_shift_track, tick_time
 from stance_sim.timing import ticks, window_ticks
 
 from . import episode_kernel
+from .channels import DEFAULT_DELAYS, channel_inputs, expand_channel_gains, noise_parameters
+from .gains import GAIN_NAMES
 from .neural import NeuralController
+
+N_GAINS = len(GAIN_NAMES)
 
 #: Names recorded in EpisodeResult.trajectory (each (T, B, ...)); 't' is (T,).
 TRAJECTORY_FIELDS = ("q", "qdot", "pelvis", "com", "com_vel", "cop", "activation", "excitation",
@@ -78,6 +82,15 @@ class EpisodeConfig:
     #: support-surface translation: (start s, displacement m (+ anterior), duration s), a
     #: raised-cosine ramp; the contact uses the velocity relative to the moving ground
     ground_shift: tuple | None = None
+    #: sensory delays of the vestibular and visual channels (s; stance_controller.channels);
+    #: their gains are EpisodeSpec.channel_gains
+    vestibular_delay: float = DEFAULT_DELAYS["vestibular"]
+    visual_delay: float = DEFAULT_DELAYS["visual"]
+    #: channel noise SDs: HAT pitch (rad), pitch rate (rad/s), head AP position (m), velocity (m/s)
+    vestibular_noise: float = 0.0
+    vestibular_rate_noise: float = 0.0
+    visual_noise: float = 0.0
+    visual_velocity_noise: float = 0.0
 
     def __post_init__(self) -> None:
         if self.seed is not None and (isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer))):
@@ -98,7 +111,13 @@ class EpisodeConfig:
                 raise ValueError(f"activation_window {self.activation_window} must satisfy 0 <= t1 < t2 <= duration")
         if self.record_every < 0:
             raise ValueError("record_every must be >= 0")
-        for name in ("sensory_noise", "sensory_velocity_noise", "motor_noise", "noise_cutoff_hz"):
+        for name in ("vestibular_delay", "visual_delay"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be a non-negative number of seconds, got {value}")
+            ticks(value, self.control_period) if value > 0 else None
+        for name in ("sensory_noise", "sensory_velocity_noise", "motor_noise", "noise_cutoff_hz", "vestibular_noise",
+                     "vestibular_rate_noise", "visual_noise", "visual_velocity_noise"):
             v = getattr(self, name)
             if not (np.isfinite(v) and v >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
@@ -125,6 +144,17 @@ class EpisodeConfig:
         return (NoiseChannel(self.sensory_noise, self.noise_cutoff_hz),
                 NoiseChannel(self.sensory_velocity_noise, self.noise_cutoff_hz))
 
+    @property
+    def channel_noise(self):
+        """((NoiseChannel θ, θ̇), (NoiseChannel x, ẋ)) of the vestibular and visual channels."""
+        c = self.noise_cutoff_hz
+        return ((NoiseChannel(self.vestibular_noise, c), NoiseChannel(self.vestibular_rate_noise, c)),
+                (NoiseChannel(self.visual_noise, c), NoiseChannel(self.visual_velocity_noise, c)))
+
+    @property
+    def channel_delays(self) -> tuple[float, float]:
+        return self.vestibular_delay, self.visual_delay
+
     def ground_track(self, dt: float) -> np.ndarray | None:
         """Support-surface x (m) at every physics step of the episode (None: a still floor)."""
         if self.ground_shift is None:
@@ -143,6 +173,9 @@ class EpisodeSpec:
     u_ff: np.ndarray                 # (B,70)
     kp: np.ndarray                   # (B,70)
     kd: np.ndarray                   # (B,70)
+    #: (B,36) vestibular then visual group gains (GAIN_NAMES order each; stance_controller.channels)
+    #: or None: proprioception only
+    channel_gains: np.ndarray | None = None
 
     @property
     def n(self) -> int:
@@ -163,10 +196,20 @@ class EpisodeSpec:
             if not np.isfinite(arr).all():
                 raise ValueError(f"EpisodeSpec.{name} contains NaN or inf")
             out[name] = arr
+        if self.channel_gains is not None:
+            arr = np.asarray(self.channel_gains, dtype=float)
+            try:
+                arr = np.broadcast_to(arr, (B, 2 * N_GAINS)).copy()
+            except ValueError as exc:
+                raise ValueError(f"EpisodeSpec.channel_gains must broadcast to ({B}, {2 * N_GAINS}), "
+                                 f"got {arr.shape}") from exc
+            if not np.isfinite(arr).all():
+                raise ValueError("EpisodeSpec.channel_gains contains NaN or inf")
+            out["channel_gains"] = arr
         return EpisodeSpec(**out)
 
     def subset(self, rows) -> "EpisodeSpec":
-        return EpisodeSpec(**{k: np.atleast_2d(v)[rows] for k, v in self.__dict__.items()})
+        return EpisodeSpec(**{k: None if v is None else np.atleast_2d(v)[rows] for k, v in self.__dict__.items()})
 
 
 @dataclass
@@ -187,6 +230,27 @@ class EpisodeResult:
     u_ff_eq15: np.ndarray | None = None
     #: EpisodeConfig.seed (provenance only; see EpisodeConfig.seed)
     seed: int | None = None
+
+
+def preset_episode(model: StanceModel, preset, n: int = 1) -> tuple[EpisodeSpec, dict]:
+    """(EpisodeSpec of ``n`` identical rows, EpisodeConfig fields of its channels) from a full
+    :class:`stance_sim.preset.Preset`: its postures, u_ff (also the initial activation), gains and,
+    when it has non-zero vestibular/visual gains, their group gains; the channel fields are the
+    delays and noise of the preset's ``vestibular``/``visual`` sections (defaults when absent)."""
+    from .channels import Channels
+    from .gains import expand_gains
+    from .neural import expand_pairs
+
+    if not preset.complete:
+        raise ValueError(f"preset {preset.name!r}: kind {preset.kind!r} has no u_ff and cannot run an episode")
+    rows = lambda a: np.repeat(np.atleast_2d(a), n, axis=0)  # noqa: E731
+    u = rows(expand_pairs(preset.u_ff_array(list(model.pair_names)), model.pair_index))
+    kp, kd = expand_gains(rows(preset.gains_array()), model.groups)
+    ch = Channels.from_preset(preset)
+    spec = EpisodeSpec(initial_posture=rows(preset.posture_array("initial")),
+                       objective_posture=rows(preset.posture_array("objective")), initial_activation=u.copy(),
+                       u_ff=u, kp=kp, kd=kd, channel_gains=rows(ch.group_gains()) if ch.any_active else None)
+    return spec, ch.config_fields()
 
 
 def objective_terms(t_fail: np.ndarray, duration: float) -> np.ndarray:
@@ -283,19 +347,24 @@ def _run(plant: Plant, model: StanceModel, spec: EpisodeSpec, config: EpisodeCon
     q0 = s.q.copy()
     compiled = plant.backend == "numba" and not config.record_every and on_tick is None
     extra: dict = {"L0": L0, "q0": q0}
+    channels = _channel_setup(plant, model, spec, config)
+    if channels is not None:
+        extra["channel_refs"] = channels["channel_refs"]
     traj = None
     if compiled:
+        ch = {} if channels is None else dict(channels, channel_ticks=tuple(ticks(t, period) for t in config.channel_delays),
+                                              channel_noise=noise_parameters(config.channel_noise, period))
         out = episode_kernel.run_rows(plant, spec.u_ff, spec.kp, spec.kd, L0, 0.0,
                                       ticks(config.tau_fb, period), ticks(config.tau_trans, period), n_ticks,
                                       k_window, sensory_noise=config.sensory, noise_seed=plant.noise_seeds,
-                                      trace=trace)
+                                      trace=trace, **ch)
         j_stab, act_sum, n_window, final_q = out["j_stab"], out["act_sum"], out["n_window"], out["final_q"]
         if trace:
             extra["trace"] = out["trace"]
         failed, fail_time, fail_reason = plant.failed.copy(), plant.fail_time, plant.fail_reason
     else:
         j_stab, act_sum, n_window, s, traj, tr = _run_ticks(plant, spec, config, L0, q0, n_ticks, k_window,
-                                                            on_tick, trace)
+                                                            on_tick, trace, channels)
         if trace:
             extra["trace"] = tr
         final_q, failed, fail_time, fail_reason = s.q.copy(), s.failed, s.fail_time, list(s.fail_reason)
@@ -322,21 +391,33 @@ def _run(plant: Plant, model: StanceModel, spec: EpisodeSpec, config: EpisodeCon
     )
 
 
+def _channel_setup(plant: Plant, model: StanceModel, spec: EpisodeSpec, config: EpisodeConfig) -> dict | None:
+    """Per-muscle channel gains (B, 4, M) and set points (B, 2) when some row uses a channel."""
+    if spec.channel_gains is None or not np.any(spec.channel_gains != 0):
+        return None
+    return {"channel_gains": expand_channel_gains(spec.channel_gains, model.groups),
+            "channel_refs": plant.channel_references(spec.objective_posture)}
+
+
 def _run_ticks(plant: Plant, spec: EpisodeSpec, config: EpisodeConfig, L0: np.ndarray, q0: np.ndarray,
                n_ticks: int, k_window: tuple[int, int],
-               on_tick: Callable[[int, Sensing, np.ndarray], None] | None, trace: bool = False):
+               on_tick: Callable[[int, Sensing, np.ndarray], None] | None, trace: bool = False,
+               channels: dict | None = None):
     """The episode tick by tick from Python (recording, hooks, the numpy reference plant)."""
     B = spec.n
     n_muscles = plant.n_muscles
     period = config.control_period
     s = plant.sensing
+    ch = {} if channels is None else dict(channels, channel_delays=config.channel_delays,
+                                          channel_noise=config.channel_noise)
     ctrl = NeuralController(
         n_sims=B, n_muscles=n_muscles, period=period,
         tau_fb=config.tau_fb, tau_trans=config.tau_trans,
         u_ff=spec.u_ff, kp=spec.kp, kd=spec.kd, L0=L0, v_max=plant.vmax_mps,
-        sensory_noise=config.sensory, noise_seed=plant.noise_seeds,
+        sensory_noise=config.sensory, noise_seed=plant.noise_seeds, **ch,
     )
-    ctrl.reset(s.mt_length)
+    uses = ctrl.uses_channels
+    ctrl.reset(s.mt_length, channel_inputs(s) if uses else None)
     tr = np.full((B, n_ticks + 1 if trace else 0, 2), np.nan)
     if trace:
         tr[:, 0] = np.stack([s.com[:, 0], _cop_x(plant)], axis=1)
@@ -353,7 +434,7 @@ def _run_ticks(plant: Plant, spec: EpisodeSpec, config: EpisodeConfig, L0: np.nd
     if rec is not None:
         record(s)
     for k in range(n_ticks):
-        u = ctrl.step(s.mt_length, s.mt_velocity)
+        u = ctrl.step(s.mt_length, s.mt_velocity, channel_inputs(s) if uses else None)
         running_before = ~s.failed
         active = ~plant.frozen
         s_next = plant.step(u)

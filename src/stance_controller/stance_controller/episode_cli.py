@@ -177,6 +177,8 @@ def build(args: argparse.Namespace):
             spheres = tuple(names)
     window = None
     info: dict[str, Any] = {}
+    from .channels import Channels  # noqa: PLC0415
+    channels = Channels()
     from stance_sim.preset import NOISE_DEFAULTS  # noqa: PLC0415
     preset_noise: dict[str, Any] = dict(NOISE_DEFAULTS)
     if args.preset is not None:
@@ -192,6 +194,7 @@ def build(args: argparse.Namespace):
         a0 = u.copy()
         if pre.noise is not None:
             preset_noise = dict(pre.noise, from_preset=True)
+        channels = Channels.from_preset(pre)
         tau_fb = pre.tau_fb if tau_fb is None else tau_fb
         tau_tr = pre.tau_trans if tau_tr is None else tau_tr
         info.update(mode="preset", preset=str(path), preset_name=pre.name)
@@ -226,7 +229,8 @@ def build(args: argparse.Namespace):
                         sensory_velocity_noise=noise["sensory_velocity_noise"], motor_noise=noise["motor_noise"],
                         motor_noise_mode=noise["motor_noise_mode"], noise_cutoff_hz=noise["noise_cutoff_hz"],
                         strength=args.strength, pushes=tuple(pushes),
-                        ground_shift=None if args.ground_shift is None else tuple(args.ground_shift))
+                        ground_shift=None if args.ground_shift is None else tuple(args.ground_shift),
+                        **channels.config_fields())
     if pushes:
         import mujoco  # noqa: PLC0415
         mjm = mujoco.MjModel.from_xml_path(str(model.xml_path))
@@ -242,8 +246,10 @@ def build(args: argparse.Namespace):
     kp, kd = expand_gains(gains, model.groups)
     rows = lambda a: np.repeat(np.atleast_2d(a), N, axis=0)  # noqa: E731
     spec = EpisodeSpec(initial_posture=rows(q_init), objective_posture=rows(q_obj),
-                       initial_activation=rows(a0), u_ff=rows(u), kp=kp, kd=kd)
-    info.update(batch=N, perturb_gains=float(args.perturb_gains))
+                       initial_activation=rows(a0), u_ff=rows(u), kp=kp, kd=kd,
+                       channel_gains=rows(channels.group_gains()) if channels.any_active else None)
+    info.update(batch=N, perturb_gains=float(args.perturb_gains),
+                channels=[n for n, a in zip(("vestibular", "visual"), channels.active) if a])
     return model, spec, cfg, info
 
 

@@ -23,10 +23,11 @@ import concurrent.futures
 
 import numpy as np
 
-from stance_sim import tick
+from stance_sim import sensors, tick
 from stance_sim.kernels import jit, stability_increment
+from stance_sim.noise import STREAM_VESTIBULAR, STREAM_VISUAL
 
-from .feedback import feedback_row, sensed_row, sensory_parameters
+from .feedback import channel_drive_row, feedback_row, feedback_row_drive, sensed_channel, sensed_row, sensory_parameters
 
 
 @jit
@@ -48,11 +49,40 @@ def _cop_x(sph, b):
 
 
 @jit
+def _channel_inputs(addr, spec_i, spec_f, row, zv, zs):
+    """Vestibular (θ, θ̇) and visual (x, ẋ) inputs of the current state (stance_sim.sensors)."""
+    sensors.channels_row(addr, spec_i, spec_f, 0.0, row)
+    th, thd = sensors.vestibular_inputs(row[0:4], row[4:7])
+    zv[0] = th
+    zv[1] = thd
+    zs[0] = row[10]
+    zs[1] = row[13]
+
+
+@jit
+def _delayed2(ring, n, head, z, out):
+    """Push z (2,) into a ring of n ticks and write the value n ticks old (n = 0: z) into out."""
+    if n > 0:
+        out[0] = ring[head, 0]
+        out[1] = ring[head, 1]
+        ring[head, 0] = z[0]
+        ring[head, 1] = z[1]
+        return (head + 1) % n
+    out[0] = z[0]
+    out[1] = z[1]
+    return head
+
+
+@jit
 def episode_row(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, status, steps, push, ground, motor,
                 u_ff, kp, kd, L0, Ldot0, v_max, n_fb, n_trans, n_ticks, period, k_window, seed, spar,
-                j_stab, act_sum, n_window, final_q, trace):
+                j_stab, act_sum, n_window, final_q, trace, cg, crefs, cuse, cdel, cpar, spec_i, spec_f):
     """Run simulation b's episode (see module docstring); writes j_stab[b], act_sum[b],
-    n_window[b], final_q[b] (7 joint angles, rad) and, when trace has ticks, trace[b]."""
+    n_window[b], final_q[b] (7 joint angles, rad) and, when trace has ticks, trace[b].
+
+    Vestibular/visual channels (:mod:`stance_controller.channels`): per-muscle gains cg (4, M),
+    set points crefs (θ_ref, x_ref), flags cuse (2,), delays cdel (2,) ticks, noise cpar (2, 4);
+    with both flags 0 the episode is the proprioceptive one bit for bit."""
     tendon_ids = layout[0]
     qv_adr = layout[21]
     idim = layout[5]
@@ -78,9 +108,36 @@ def episode_row(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, statu
         trace[b, 0, 1] = _cop_x(sph, b)
     for c in range(nj):
         q0[c] = qpos[qv_adr[0, c]]
+    # vestibular/visual channels: inputs now, their lines pre-filled with (value now, rate 0)
+    ms = cuse[0] != 0 or cuse[1] != 0
+    crow = np.zeros(sensors.WIDTH)
+    zv = np.zeros(2)
+    zs = np.zeros(2)
+    nzv = np.empty(2)
+    nzs = np.empty(2)
+    dzv = np.empty(2)
+    dzs = np.empty(2)
+    cstate = np.zeros((2, 2))
+    drive = np.zeros(M)
+    ring_v = np.zeros((max(cdel[0], 1), 2))
+    ring_x = np.zeros((max(cdel[1], 1), 2))
+    hv = 0
+    hx = 0
+    if ms:
+        _channel_inputs(addr, spec_i, spec_f, crow, zv, zs)
+        zv[1] = 0.0
+        zs[1] = 0.0
+        for i in range(ring_v.shape[0]):
+            ring_v[i, 0] = zv[0]
+        for i in range(ring_x.shape[0]):
+            ring_x[i, 0] = zs[0]
     # delay lines, pre-filled with the sensing (L_initial, 0) and the excitation it gives
     e0 = np.empty(M)
-    feedback_row(L, Ld, u_ff, kp, kd, L0, Ldot0, v_max, e0)
+    if ms:
+        channel_drive_row(cg, zv, zs, crefs, cuse, drive)
+        feedback_row_drive(L, Ld, u_ff, kp, kd, L0, Ldot0, v_max, drive, e0)
+    else:
+        feedback_row(L, Ld, u_ff, kp, kd, L0, Ldot0, v_max, e0)
     ring_s = np.empty((max(n_fb, 1), 2, M))
     ring_t = np.empty((max(n_trans, 1), M))
     for i in range(ring_s.shape[0]):
@@ -114,7 +171,16 @@ def episode_row(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, statu
             for j in range(M):
                 dL[j] = sL[j]
                 dLd[j] = sLd[j]
-        feedback_row(dL, dLd, u_ff, kp, kd, L0, Ldot0, v_max, e)
+        if ms:
+            _channel_inputs(addr, spec_i, spec_f, crow, zv, zs)
+            sensed_channel(zv, seed, k, STREAM_VESTIBULAR, cpar[0], cstate[0], nzv)
+            sensed_channel(zs, seed, k, STREAM_VISUAL, cpar[1], cstate[1], nzs)
+            hv = _delayed2(ring_v, cdel[0], hv, nzv, dzv)
+            hx = _delayed2(ring_x, cdel[1], hx, nzs, dzs)
+            channel_drive_row(cg, dzv, dzs, crefs, cuse, drive)
+            feedback_row_drive(dL, dLd, u_ff, kp, kd, L0, Ldot0, v_max, drive, e)
+        else:
+            feedback_row(dL, dLd, u_ff, kp, kd, L0, Ldot0, v_max, e)
         if n_trans > 0:
             for j in range(M):
                 u[j] = ring_t[ht, j]
@@ -151,10 +217,16 @@ def episode_row(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, statu
 
 def run_rows(plant, u_ff, kp, kd, L0, Ldot0, n_fb: int, n_trans: int, n_ticks: int,
              k_window: tuple[int, int], nthread: int | None = None, sensory_noise=None, noise_seed=0,
-             trace: bool = False) -> dict[str, np.ndarray]:
+             trace: bool = False, channel_gains=None, channel_refs=None, channel_ticks=(0, 0),
+             channel_noise=None) -> dict[str, np.ndarray]:
     """Run the episode of every simulation of a freshly reset ``plant`` (B rows of the (B, M)
     controller arrays), on ``nthread`` threads (None → the plant's). ``sensory_noise`` =
     (NoiseChannel on L as a fraction of L0, NoiseChannel on L̇ as a fraction of V_max) or None.
+    Vestibular/visual channels (:mod:`stance_controller.channels`): ``channel_gains`` (B, 4, M)
+    per-muscle gains (None: none), ``channel_refs`` (B, 2) set points (θ_ref rad, x_ref m),
+    ``channel_ticks`` their two sensory delays in ticks, ``channel_noise`` the (2, 4) array of
+    :func:`stance_controller.channels.noise_parameters` (None: no noise); a row whose channel
+    gains are all zero does not use that channel.
     Returns j_stab (B,) rad·s, act_sum (B, M), n_window (B,), final_q (B, 7) rad and, with
     ``trace``, trace (B, n_ticks + 1, 2) (CoM x, CoP x, m); the plant's state arrays hold the end
     state (status: failure flags, codes and steps)."""
@@ -170,12 +242,24 @@ def run_rows(plant, u_ff, kp, kd, L0, Ldot0, n_fb: int, n_trans: int, n_ticks: i
     vmax = np.ascontiguousarray(plant.vmax_mps, dtype=float)
     kw = np.array(k_window, dtype=np.int64)
     state = plant.state_arrays()
+    if channel_gains is None:
+        cg = np.zeros((B, 4, M))
+    else:
+        cg = np.ascontiguousarray(np.broadcast_to(np.asarray(channel_gains, dtype=float), (B, 4, M)))
+    cuse = np.ascontiguousarray(np.stack([(cg[:, 0:2] != 0).any(axis=(1, 2)), (cg[:, 2:4] != 0).any(axis=(1, 2))],
+                                         axis=1).astype(np.int64))
+    crefs = np.zeros((B, 2)) if channel_refs is None else \
+        np.ascontiguousarray(np.broadcast_to(np.asarray(channel_refs, dtype=float), (B, 2)))
+    cdel = np.array([int(channel_ticks[0]), int(channel_ticks[1])], dtype=np.int64)
+    cpar = np.zeros((2, 4)) if channel_noise is None else np.ascontiguousarray(channel_noise, dtype=float)
+    spec_i, spec_f = plant.sensor_spec
 
     def one(b: int) -> None:
         episode_row(b, plant._mptr, int(plant._dptrs[b]), plant._addrs[b], layout, *state, plant.push, plant.ground,
                     plant.motor, u_ff[b], kp[b], kd[b], L0[b], Ldot0[b], vmax, int(n_fb), int(n_trans), int(n_ticks),
                     float(plant.control_period), kw, seeds[b], spar, out["j_stab"], out["act_sum"],
-                    out["n_window"], out["final_q"], out["trace"])
+                    out["n_window"], out["final_q"], out["trace"], cg[b], crefs[b], cuse[b], cdel, cpar,
+                    spec_i, spec_f)
 
     n = plant.nthread if nthread is None else max(1, int(nthread))
     if n <= 1 or B == 1:

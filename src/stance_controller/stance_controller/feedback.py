@@ -28,18 +28,66 @@ U_MIN, U_MAX = ACTIVATION_MIN, 1.0
 
 
 @jit
+def _bounded(e):
+    """e clipped to [U_MIN, U_MAX] (NaN stays NaN)."""
+    if e != e:
+        return e
+    if e < U_MIN:
+        return U_MIN
+    if e > U_MAX:
+        return U_MAX
+    return e
+
+
+@jit
 def feedback_row(L, Ldot, u_ff, kp, kd, L0, Ldot0, v_max, out):
     """Excitation (M,) of one simulation from its sensing L (m), L̇ (m/s) into ``out`` (see module)."""
     for i in range(L.shape[0]):
         e = u_ff[i] + kp[i] * ((L[i] - L0[i]) / L0[i]) + kd[i] * ((Ldot[i] - Ldot0[i]) / v_max[i])
-        if e != e:
-            out[i] = e
-        elif e < U_MIN:
-            out[i] = U_MIN
-        elif e > U_MAX:
-            out[i] = U_MAX
-        else:
-            out[i] = e
+        out[i] = _bounded(e)
+
+
+@jit
+def feedback_row_drive(L, Ldot, u_ff, kp, kd, L0, Ldot0, v_max, drive, out):
+    """:func:`feedback_row` plus the vestibular/visual drive (M,) of :func:`channel_drive_row`,
+    added before the clip: e = (u_ff + kp·ΔL/L0 + kd·ΔL̇/V_max) + drive."""
+    for i in range(L.shape[0]):
+        e = u_ff[i] + kp[i] * ((L[i] - L0[i]) / L0[i]) + kd[i] * ((Ldot[i] - Ldot0[i]) / v_max[i])
+        out[i] = _bounded(e + drive[i])
+
+
+@jit
+def channel_drive_row(gains, z_vest, z_vis, refs, use, out):
+    """Vestibular and visual drive (M,) of one simulation into ``out``:
+
+        drive_i = gv_p,i·(θ − θ_ref) + gv_d,i·θ̇ + gs_p,i·(x − x_ref) + gs_d,i·ẋ
+
+    gains (4, M) [vestibular on pitch (1/rad), on pitch rate (s/rad), visual on head AP position
+    (1/m), on head AP velocity (s/m)], z_vest = (θ rad, θ̇ rad/s) and z_vis = (x m, ẋ m/s) as
+    delayed by their channels, refs = (θ_ref, x_ref) of the objective posture; a channel whose
+    ``use`` flag is 0 adds nothing (not even 0·NaN)."""
+    dv = z_vest[0] - refs[0]
+    ds = z_vis[0] - refs[1]
+    for i in range(out.shape[0]):
+        d = 0.0
+        if use[0] != 0:
+            d = gains[0, i] * dv + gains[1, i] * z_vest[1]
+        if use[1] != 0:
+            d = d + (gains[2, i] * ds + gains[3, i] * z_vis[1])
+        out[i] = d
+
+
+@jit
+def sensed_channel(z, seed, k, stream, cpar, state, out):
+    """The channel sensing z = (value, rate) of tick k as perceived: + (sd_p·n₀, sd_d·n₁), n keyed
+    on (seed, k, stream, 0/1); cpar = [sd_p, sd_d, a, b] (units of the channel; 0: no noise)."""
+    if cpar[0] > 0.0 or cpar[1] > 0.0:
+        noise.noise_row(seed, k, stream, cpar[2], cpar[3], state, out)
+        out[0] = z[0] + cpar[0] * out[0]
+        out[1] = z[1] + cpar[1] * out[1]
+    else:
+        out[0] = z[0]
+        out[1] = z[1]
 
 
 @jit
@@ -53,6 +101,29 @@ def feedback_excitation(L, Ldot, u_ff, kp, kd, L0, Ldot0, v_max) -> np.ndarray:
     args = [np.ascontiguousarray(a, dtype=float) for a in (L, Ldot, u_ff, kp, kd, L0, Ldot0, v_max)]
     out = np.empty(args[0].shape)
     _feedback_rows(*args, out)
+    return out
+
+
+@jit
+def _feedback_rows_drive(L, Ldot, u_ff, kp, kd, L0, Ldot0, v_max, gains, z_vest, z_vis, refs, use, out):
+    drive = np.empty(L.shape[1])
+    for b in range(L.shape[0]):
+        if use[b, 0] != 0 or use[b, 1] != 0:
+            channel_drive_row(gains[b], z_vest[b], z_vis[b], refs[b], use[b], drive)
+            feedback_row_drive(L[b], Ldot[b], u_ff[b], kp[b], kd[b], L0[b], Ldot0[b], v_max[b], drive, out[b])
+        else:
+            feedback_row(L[b], Ldot[b], u_ff[b], kp[b], kd[b], L0[b], Ldot0[b], v_max[b], out[b])
+
+
+def feedback_excitation_channels(L, Ldot, u_ff, kp, kd, L0, Ldot0, v_max, gains, z_vest, z_vis, refs,
+                                 use) -> np.ndarray:
+    """:func:`feedback_excitation` with the vestibular/visual drive of :func:`channel_drive_row`:
+    gains (B, 4, M), z_vest and z_vis (B, 2) as delayed, refs (B, 2), use (B, 2) int flags."""
+    args = [np.ascontiguousarray(a, dtype=float) for a in (L, Ldot, u_ff, kp, kd, L0, Ldot0, v_max)]
+    out = np.empty(args[0].shape)
+    _feedback_rows_drive(*args, np.ascontiguousarray(gains, dtype=float), np.ascontiguousarray(z_vest, dtype=float),
+                         np.ascontiguousarray(z_vis, dtype=float), np.ascontiguousarray(refs, dtype=float),
+                         np.ascontiguousarray(use, dtype=np.int64), out)
     return out
 
 

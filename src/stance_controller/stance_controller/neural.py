@@ -21,8 +21,10 @@ import numpy as np
 
 from stance_sim.timing import ticks
 
+from .channels import STREAMS, noise_parameters
 from .delay import DelayLine
-from .feedback import U_MAX, U_MIN, feedback_excitation, sensed_row, sensory_parameters
+from .feedback import (U_MAX, U_MIN, feedback_excitation, feedback_excitation_channels, sensed_channel, sensed_row,
+                       sensory_parameters)
 
 __all__ = ["NeuralController", "expand_pairs", "U_MIN", "U_MAX"]
 
@@ -49,12 +51,17 @@ class NeuralController:
     def __init__(self, n_sims: int, n_muscles: int, period: float, tau_fb: float, tau_trans: float,
                  u_ff: np.ndarray, kp: np.ndarray, kd: np.ndarray, L0: np.ndarray,
                  v_max: np.ndarray, Ldot0: np.ndarray | float = 0.0, sensory_noise=None,
-                 noise_seed: int | np.ndarray = 0) -> None:
+                 noise_seed: int | np.ndarray = 0, channel_gains: np.ndarray | None = None,
+                 channel_refs: np.ndarray | None = None, channel_delays: tuple[float, float] = (0.0, 0.0),
+                 channel_noise=None) -> None:
         """period, tau_fb, tau_trans in s; u_ff, kp, kd, L0 (m) broadcastable to (B, M);
         v_max (M,) or (B, M) in m/s; Ldot0 (m/s, default 0 as in the paper). ``sensory_noise``:
         (NoiseChannel on L as a fraction of L0, NoiseChannel on L̇ as a fraction of V_max) or None,
         keyed on (``noise_seed``, sensing tick, muscle) — the same draws as direct mode; one seed
-        or one per simulation (B,)."""
+        or one per simulation (B,). Vestibular/visual channels (:mod:`stance_controller.channels`):
+        ``channel_gains`` (B, 4, M) per-muscle gains (None: none), ``channel_refs`` (B, 2) set
+        points (θ_ref rad, x_ref m), ``channel_delays`` (s, s) their sensory delays,
+        ``channel_noise`` ((NoiseChannel θ, θ̇), (NoiseChannel x, ẋ)) or None."""
         self.n_sims = int(n_sims)
         self.n_muscles = int(n_muscles)
         self.period = float(period)
@@ -72,6 +79,20 @@ class NeuralController:
         self.noise_seeds = np.broadcast_to(np.asarray(noise_seed, dtype=np.int64), (self.n_sims,)).copy()
         self._noise_state = np.zeros((self.n_sims, 2, self.n_muscles))
         self._tick = 0
+        B = self.n_sims
+        cg = np.zeros((B, 4, self.n_muscles)) if channel_gains is None else \
+            np.broadcast_to(np.asarray(channel_gains, dtype=float), (B, 4, self.n_muscles)).copy()
+        if not np.all(np.isfinite(cg)):
+            raise ValueError("NeuralController: channel_gains has non-finite values")
+        self.channel_gains = cg
+        self.channel_use = np.stack([(cg[:, 0:2] != 0).any(axis=(1, 2)), (cg[:, 2:4] != 0).any(axis=(1, 2))],
+                                    axis=1).astype(np.int64)
+        self.channel_refs = np.zeros((B, 2)) if channel_refs is None else \
+            np.broadcast_to(np.asarray(channel_refs, dtype=float), (B, 2)).copy()
+        self.channel_ticks = tuple(ticks(t, period) for t in channel_delays)
+        self._cpar = np.zeros((2, 4)) if channel_noise is None else noise_parameters(channel_noise, self.period)
+        self._ch_lines = tuple(DelayLine(n, (B, 2)) for n in self.channel_ticks)
+        self._ch_state = np.zeros((B, 2, 2))
 
     @property
     def total_delay_ticks(self) -> int:
@@ -107,6 +128,33 @@ class NeuralController:
         if Ldot0 is not None:
             self.Ldot0 = self._arr(Ldot0, "Ldot0")
 
+    @property
+    def uses_channels(self) -> bool:
+        """True when some simulation has a non-zero vestibular or visual gain."""
+        return bool(self.channel_use.any())
+
+    def channel_inputs_sensed(self, z: np.ndarray, tick: int) -> tuple[np.ndarray, np.ndarray]:
+        """Channel inputs z (B, 4) = (θ rad, θ̇ rad/s, x m, ẋ m/s) of ``tick`` as perceived (with
+        their noise; call ticks in order): (vestibular (B, 2), visual (B, 2))."""
+        z = np.asarray(z, dtype=float)
+        if z.shape != (self.n_sims, 4):
+            raise ValueError(f"NeuralController: channel inputs must have shape ({self.n_sims}, 4), got {z.shape}")
+        out = np.empty((2, self.n_sims, 2))
+        for b in range(self.n_sims):
+            for c in range(2):
+                sensed_channel(np.ascontiguousarray(z[b, 2 * c:2 * c + 2]), self.noise_seeds[b], int(tick), STREAMS[c],
+                               self._cpar[c], self._ch_state[b, c], out[c, b])
+        return out[0], out[1]
+
+    def excitation_from(self, L: np.ndarray, Ldot: np.ndarray, z_vest: np.ndarray | None = None,
+                        z_vis: np.ndarray | None = None) -> np.ndarray:
+        """Excitation (B, M) of already perceived (noisy, delayed) inputs: proprioceptive L (m),
+        L̇ (m/s) and, when the channels are used, z_vest (B, 2) and z_vis (B, 2)."""
+        if not self.uses_channels:
+            return feedback_excitation(L, Ldot, self.u_ff, self.kp, self.kd, self.L0, self.Ldot0, self.v_max)
+        return feedback_excitation_channels(L, Ldot, self.u_ff, self.kp, self.kd, self.L0, self.Ldot0, self.v_max,
+                                            self.channel_gains, z_vest, z_vis, self.channel_refs, self.channel_use)
+
     def _check(self, x: np.ndarray, name: str) -> np.ndarray:
         a = np.asarray(x, dtype=float)
         if a.shape != self.shape:
@@ -140,30 +188,60 @@ class NeuralController:
             L, Ldot = self.sensed(L, Ldot, tick)
         return feedback_excitation(L, Ldot, self.u_ff, self.kp, self.kd, self.L0, self.Ldot0, self.v_max)
 
-    def initial_excitation(self, L_initial: np.ndarray) -> np.ndarray:
-        """Excitation acting at the ticks 0 … n_fb + n_trans − 1 (sensing (L_initial, 0) before t = 0)."""
-        L = self._check(L_initial, "L_initial")
-        return self.excitation_for_future(L, np.zeros(self.shape))
+    @staticmethod
+    def _initial_channels(z_initial: np.ndarray | None, B: int) -> tuple[np.ndarray, np.ndarray]:
+        """Pre-episode channel inputs: (value now, rate 0) for each channel."""
+        z = np.zeros((B, 4)) if z_initial is None else np.asarray(z_initial, dtype=float).reshape(B, 4)
+        zv = np.stack([z[:, 0], np.zeros(B)], axis=1)
+        zs = np.stack([z[:, 2], np.zeros(B)], axis=1)
+        return zv, zs
 
-    def reset(self, L_initial: np.ndarray) -> None:
-        """Pre-fill the τ_fb line with (L_initial, L̇ = 0) and the τ_trans line with the excitation
-        those give. L_initial (B, M) m."""
+    def initial_excitation(self, L_initial: np.ndarray, z_initial: np.ndarray | None = None) -> np.ndarray:
+        """Excitation acting at the ticks 0 … n − 1 (sensing (L_initial, 0) and channel inputs
+        (θ(0), 0), (x(0), 0) before t = 0; ``z_initial`` (B, 4) the channel inputs at t = 0)."""
         L = self._check(L_initial, "L_initial")
+        if not self.uses_channels:
+            return self.excitation_for_future(L, np.zeros(self.shape))
+        zv, zs = self._initial_channels(z_initial, self.n_sims)
+        return self.excitation_from(L, np.zeros(self.shape), zv, zs)
+
+    def reset(self, L_initial: np.ndarray, z_initial: np.ndarray | None = None) -> None:
+        """Pre-fill the τ_fb line with (L_initial, L̇ = 0), the channel lines with (θ(0), 0) and
+        (x(0), 0) from ``z_initial`` (B, 4) (needed when the channels are used), and the τ_trans
+        line with the excitation those give. L_initial (B, M) m."""
+        L = self._check(L_initial, "L_initial")
+        if self.uses_channels and z_initial is None:
+            raise ValueError("NeuralController.reset: the vestibular/visual channels need z_initial (B, 4)")
         self._sense.reset(np.stack([L, np.zeros(self.shape)]))
-        self._trans.reset(self.initial_excitation(L))
+        zv, zs = self._initial_channels(z_initial, self.n_sims)
+        self._ch_lines[0].reset(zv)
+        self._ch_lines[1].reset(zs)
+        self._trans.reset(self.initial_excitation(L, z_initial))
         self._noise_state[:] = 0.0
+        self._ch_state[:] = 0.0
         self._tick = 0
         self._ready = True
 
-    def step(self, L: np.ndarray, Ldot: np.ndarray) -> np.ndarray:
-        """Take the sensing of this tick (L m, L̇ m/s, each (B, M)) and return the excitation (B, M)
-        acting at this tick: u_ff + PD of the sensing n_fb + n_trans ticks ago."""
+    def step(self, L: np.ndarray, Ldot: np.ndarray, z: np.ndarray | None = None) -> np.ndarray:
+        """Take the sensing of this tick (L m, L̇ m/s, each (B, M); channel inputs z (B, 4) =
+        (θ, θ̇, x, ẋ) when the channels are used) and return the excitation (B, M) acting at this
+        tick: u_ff + PD of the sensing n_fb + n_trans ticks ago (+ the channels' drive)."""
         if not self._ready:
             raise RuntimeError("NeuralController.step called before reset(L_initial)")
         L = self._check(L, "L")
         Ldot = self._check(Ldot, "Ldot")
         L, Ldot = self.sensed(L, Ldot, self._tick)
+        zv = zs = None
+        if self.uses_channels:
+            if z is None:
+                raise ValueError("NeuralController.step: the vestibular/visual channels need z (B, 4)")
+            zv, zs = self.channel_inputs_sensed(z, self._tick)
+            zv = self._ch_lines[0].push(zv)
+            zs = self._ch_lines[1].push(zs)
         self._tick += 1
         delayed = self._sense.push(np.stack([L, Ldot]))
-        e = self.excitation_for_future(delayed[0], delayed[1])
+        if self.uses_channels:
+            e = self.excitation_from(delayed[0], delayed[1], zv, zs)
+        else:
+            e = self.excitation_for_future(delayed[0], delayed[1])
         return self._trans.push(e)

@@ -11,15 +11,19 @@ Episode row layout (P = 294, all SI, joint order ``stance_sim.model.JOINT_NAMES`
     [0:7]     initial_posture (rad)      [7:14]    objective_posture (rad)
     [14:84]   initial_activation         [84:154]  u_ff
     [154:224] kp                          [224:294] kd
+    [294:330] (optional, P = 330) vestibular then visual channel group gains (18 each, GAIN_NAMES
+              order; stance_controller.channels)
 
-Episode header layout (H = 19): duration s, dt s, control_period s, tau_fb s, tau_trans s,
+Episode header layout (H = 25; a 19-value header of earlier releases reads as default channels): duration s, dt s, control_period s, tau_fb s, tau_trans s,
 tendon (0 = compliant, 1 = rigid), window t1 s (nan = none), window t2 s, stop_on_failure (0/1),
 model muscle set (0 = gait2392, 1 = toy), failure spheres (−1 = the plant's default heel and toe
 spheres; otherwise a bit mask over the model's sphere order, 0 = none: only the CoM event),
 limit forces (−1 = the model card's enabled ones, 0 = none, 1 = all of the card's); then
 [12:19] strength (factor on every F0), noise seed (−1 = None), sensory_noise (× L0),
 sensory_velocity_noise (× V_max), motor_noise, motor_noise_mode (0 = additive,
-1 = multiplicative), noise_cutoff_hz. Pushes and ground shifts are not transported.
+1 = multiplicative), noise_cutoff_hz; [19:25] vestibular_delay s, visual_delay s,
+vestibular_noise rad, vestibular_rate_noise rad/s, visual_noise m, visual_velocity_noise m/s.
+Pushes and ground shifts are not transported.
 
 Episode result layout (R = 81): t_fail s, failed (0/1), j_fail, j_stability rad·s,
 mean_activation (70; nan without a window), final_posture (7, rad). The failure reasons
@@ -39,15 +43,22 @@ import numpy as np
 N_MUSCLES = 70
 N_JOINTS = 7
 EPISODE_P = 2 * N_JOINTS + 4 * N_MUSCLES
-EPISODE_H = 19
+#: row width with the 36 vestibular/visual channel gains appended
+N_CHANNEL_GAINS = 36
+EPISODE_P_CHANNELS = EPISODE_P + N_CHANNEL_GAINS
+EPISODE_H = 25
+_EPISODE_H_V1 = 19
 #: EpisodeConfig fields carried in header[12:19] as plain floats (seed and mode are coded)
 _NOISE_FIELDS = ("sensory_noise", "sensory_velocity_noise", "motor_noise")
+#: EpisodeConfig fields of the channels, header[19:25]
+_CHANNEL_FIELDS = ("vestibular_delay", "visual_delay", "vestibular_noise", "vestibular_rate_noise", "visual_noise",
+                   "visual_velocity_noise")
 EPISODE_R = 4 + N_MUSCLES + N_JOINTS
 from stance_sim.contract import MUSCLE_SETS, TENDONS  # noqa: E402  (header codes = their positions)
 
 
 def pack_episode_rows(spec: Any) -> np.ndarray:
-    """Pack an ``EpisodeSpec`` (B rows) into a (B, 294) float array."""
+    """Pack an ``EpisodeSpec`` (B rows) into a (B, 294) float array ((B, 330) with channel gains)."""
     parts = [np.atleast_2d(np.asarray(getattr(spec, name), dtype=float)) for name in
              ("initial_posture", "objective_posture", "initial_activation", "u_ff", "kp", "kd")]
     widths = (N_JOINTS, N_JOINTS, N_MUSCLES, N_MUSCLES, N_MUSCLES, N_MUSCLES)
@@ -56,18 +67,28 @@ def pack_episode_rows(spec: Any) -> np.ndarray:
                           parts, widths):
         if p.shape != (b, w):
             raise ValueError(f"EpisodeSpec.{name} has shape {p.shape}, expected ({b}, {w})")
+    cg = getattr(spec, "channel_gains", None)
+    if cg is not None:
+        cg = np.atleast_2d(np.asarray(cg, dtype=float))
+        if cg.shape != (b, N_CHANNEL_GAINS):
+            raise ValueError(f"EpisodeSpec.channel_gains has shape {cg.shape}, expected ({b}, {N_CHANNEL_GAINS})")
+        parts.append(cg)
     return np.concatenate(parts, axis=1)
 
 
 def unpack_episode_rows(rows: np.ndarray) -> dict[str, np.ndarray]:
     """Inverse of :func:`pack_episode_rows`: the EpisodeSpec fields as (B, ·) arrays."""
     rows = np.atleast_2d(np.asarray(rows, dtype=float))
-    if rows.shape[1] != EPISODE_P:
-        raise ValueError(f"episode rows have {rows.shape[1]} columns, expected {EPISODE_P}")
+    if rows.shape[1] not in (EPISODE_P, EPISODE_P_CHANNELS):
+        raise ValueError(f"episode rows have {rows.shape[1]} columns, expected {EPISODE_P} "
+                         f"(or {EPISODE_P_CHANNELS} with channel gains)")
     j, m = N_JOINTS, N_MUSCLES
     o = [0, j, 2 * j, 2 * j + m, 2 * j + 2 * m, 2 * j + 3 * m, 2 * j + 4 * m]
     names = ("initial_posture", "objective_posture", "initial_activation", "u_ff", "kp", "kd")
-    return {n: rows[:, o[i]:o[i + 1]].copy() for i, n in enumerate(names)}
+    out = {n: rows[:, o[i]:o[i + 1]].copy() for i, n in enumerate(names)}
+    if rows.shape[1] == EPISODE_P_CHANNELS:
+        out["channel_gains"] = rows[:, EPISODE_P:].copy()
+    return out
 
 
 _LIMIT_CODES = {None: -1.0, False: 0.0, True: 1.0}
@@ -122,7 +143,8 @@ def pack_episode_header(config: Any, muscle_set: str = "gait2392", sphere_names:
                      _LIMIT_CODES[getattr(config, "limit_forces", None)],
                      float(getattr(config, "strength", 1.0)), -1.0 if seed is None else float(seed),
                      *(float(getattr(config, n, 0.0)) for n in _NOISE_FIELDS), float(MOTOR_MODES.index(mode)),
-                     float(getattr(config, "noise_cutoff_hz", 0.0))], dtype=float)
+                     float(getattr(config, "noise_cutoff_hz", 0.0)),
+                     *(float(getattr(config, n)) for n in _CHANNEL_FIELDS)], dtype=float)
 
 
 def unpack_episode_header(header: np.ndarray) -> tuple[dict[str, Any], str]:
@@ -133,7 +155,7 @@ def unpack_episode_header(header: np.ndarray) -> tuple[dict[str, Any], str]:
     """
     from stance_sim.noise import MOTOR_MODES
     h = np.asarray(header, dtype=float)
-    if h.shape != (EPISODE_H,):
+    if h.shape not in ((EPISODE_H,), (_EPISODE_H_V1,)):
         raise ValueError(f"episode header has shape {h.shape}, expected ({EPISODE_H},)")
     window = None if math.isnan(h[6]) else (float(h[6]), float(h[7]))
     kw = dict(duration=float(h[0]), dt=float(h[1]), control_period=float(h[2]), tau_fb=float(h[3]),
@@ -143,6 +165,8 @@ def unpack_episode_header(header: np.ndarray) -> tuple[dict[str, Any], str]:
               strength=float(h[12]), seed=None if h[13] < 0 else int(h[13]),
               **{n: float(v) for n, v in zip(_NOISE_FIELDS, h[14:17])},
               motor_noise_mode=MOTOR_MODES[int(h[17])], noise_cutoff_hz=float(h[18]))
+    if h.shape[0] == EPISODE_H:
+        kw.update({n: float(v) for n, v in zip(_CHANNEL_FIELDS, h[19:25])})
     return kw, MUSCLE_SETS[int(h[9])]
 
 

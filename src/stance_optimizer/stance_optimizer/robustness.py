@@ -126,17 +126,12 @@ def file_sha256(path: str | os.PathLike) -> str:
 
 def preset_spec(model: Any, preset_path: str | os.PathLike):
     """(EpisodeSpec of one row, Preset): the preset's posture, u_ff (as initial activation too) and gains."""
-    from stance_controller.episode import EpisodeSpec
-    from stance_controller.gains import expand_gains
-    from stance_controller.neural import expand_pairs
+    from stance_controller.episode import preset_episode
     from stance_controller.preset import load_preset
     p = load_preset(preset_path, pair_names=list(model.pair_names))
     if not p.complete:
         raise RobustnessError(f"preset {preset_path}: needs u_ff, gains and postures (a full preset)")
-    u = expand_pairs(p.u_ff_array(list(model.pair_names)), model.pair_index)
-    kp, kd = expand_gains(p.gains_array()[None], model.groups)
-    spec = EpisodeSpec(initial_posture=p.posture_array("initial")[None], objective_posture=p.posture_array("objective")[None],
-                       initial_activation=u.copy(), u_ff=u, kp=kp, kd=kd)
+    spec, _ = preset_episode(model, p)
     return spec, p
 
 
@@ -148,8 +143,14 @@ def episode_config(grid: GridSpec, preset: Any, ep: Episode):
                  noise_cutoff_hz=grid.noise_cutoff_hz, seed=ep.seed) if ep.noise > 0 else {}
     # round to the microsecond so 0.04 + 0.02 is the 60-tick delay it names, not 0.060000000000000005
     tau_trans = round(float(preset.tau_trans) + ep.extra_delay, 6)
+    # vestibular/visual channels: the preset's delays (they share τ_trans, so the extra delay acts
+    # on them too) and its channel noise scaled by the grid's noise level (none at level 0)
+    from stance_controller.channels import Channels
+    ch = Channels.from_preset(preset).config_fields()
+    for k in ("vestibular_noise", "vestibular_rate_noise", "visual_noise", "visual_velocity_noise"):
+        ch[k] = ep.noise * ch[k]
     return EpisodeConfig(duration=grid.duration, tau_fb=preset.tau_fb, tau_trans=tau_trans,
-                         strength=ep.strength, **noise)
+                         strength=ep.strength, **noise, **ch)
 
 
 def _identity(grid: GridSpec) -> dict[str, Any]:

@@ -141,6 +141,14 @@ GAIN_GROUPS: tuple[str, ...] = (
 #: parameters of the neural controller and the order of (B, 18) gain arrays.
 GAIN_NAMES: tuple[str, ...] = tuple(f"{k}_{g}" for g in GAIN_GROUPS for k in ("kp", "kd"))
 
+#: The vestibular and visual channels of the neural controller (stance_controller.channels): their
+#: names, the two signals each senses (the noise keys of a preset's channel section; units rad,
+#: rad/s and m, m/s) and their default sensory delays (s).
+CHANNEL_NAMES: tuple[str, ...] = ("vestibular", "visual")
+CHANNEL_SIGNALS: dict[str, tuple[str, str]] = {"vestibular": ("pitch", "pitch_rate"),
+                                               "visual": ("head_position", "head_velocity")}
+CHANNEL_DELAYS: dict[str, float] = {"vestibular": 0.05, "visual": 0.10}
+
 #: The shipped preset a node runs when it is given none (models/presets/default.yaml).
 DEFAULT_PRESET = "default"
 

@@ -30,7 +30,7 @@ from .errors import ModelError
 
 __all__ = ["LIBRARY", "mj_step1", "mj_step2", "FIELDS", "field_addresses", "f64_array",
            "F_QPOS", "F_QVEL", "F_CTRL", "F_XFRC", "F_QFRC", "F_TEN_LENGTH", "F_TEN_VELOCITY",
-           "F_SITE_XPOS", "F_CVEL", "F_SUBTREE_COM", "F_XIPOS"]
+           "F_SITE_XPOS", "F_CVEL", "F_SUBTREE_COM", "F_XIPOS", "F_XPOS", "F_XMAT", "F_XQUAT"]
 
 
 def _library_path() -> pathlib.Path:
@@ -65,9 +65,9 @@ except ImportError:  # pragma: no cover - numba missing: the ctypes functions se
 
 #: MjData fields the compiled tick reads or writes, in the order of :func:`field_addresses`.
 FIELDS = ("qpos", "qvel", "ctrl", "xfrc_applied", "qfrc_applied", "ten_length", "ten_velocity",
-          "site_xpos", "cvel", "subtree_com", "xipos")
+          "site_xpos", "cvel", "subtree_com", "xipos", "xpos", "xmat", "xquat")
 (F_QPOS, F_QVEL, F_CTRL, F_XFRC, F_QFRC, F_TEN_LENGTH, F_TEN_VELOCITY, F_SITE_XPOS, F_CVEL,
- F_SUBTREE_COM, F_XIPOS) = range(len(FIELDS))
+ F_SUBTREE_COM, F_XIPOS, F_XPOS, F_XMAT, F_XQUAT) = range(len(FIELDS))
 
 def field_addresses(d: mujoco.MjData) -> np.ndarray:
     """int64 array of the addresses of ``FIELDS`` in ``d`` (C-contiguous float64 buffers)."""

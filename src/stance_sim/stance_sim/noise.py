@@ -14,7 +14,8 @@ white noise (the filter starts stationary: y_0 = w_0).
   noise_row(seed, tick, STREAM_MOTOR, a, b, state, out)   # call once per tick, ticks in order
 
 Streams: ``STREAM_LENGTH`` and ``STREAM_VELOCITY`` (sensory noise on L and L̇, the controller),
-``STREAM_MOTOR`` (motor noise on the excitation, the plant). Units are those of the caller.
+``STREAM_MOTOR`` (motor noise on the excitation, the plant), ``STREAM_VESTIBULAR`` and
+``STREAM_VISUAL`` (the controller's vestibular and visual channels). Units are those of the caller.
 """
 from __future__ import annotations
 
@@ -26,6 +27,8 @@ import numpy as np
 from .kernels import jit
 
 STREAM_LENGTH, STREAM_VELOCITY, STREAM_MOTOR = 0, 1, 2
+#: vestibular (HAT pitch, index 0, and pitch rate, 1) and visual (head AP position 0, velocity 1)
+STREAM_VESTIBULAR, STREAM_VISUAL = 3, 4
 #: motor noise modes: additive (u + sd·n) or scaled by the signal (u·(1 + sd·n))
 MOTOR_MODES = ("additive", "multiplicative")
 

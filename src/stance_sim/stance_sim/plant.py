@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from . import kernels, mjc, tick
+from . import kernels, mjc, sensors, tick
 from .activation import T_ACT, T_DACT
 from .constants import ACTIVATION_MIN
 from .contact import ContactParams, normal_force, stiffness
@@ -93,6 +93,12 @@ class Sensing:
     com_vel: np.ndarray           # (B,3) m/s
     cop: np.ndarray               # (B,3) m, on the ground (z = 0); nan when no load
     grf: np.ndarray               # (B,2,6) [right, left] force N (3) and torque about the world origin N·m (3)
+    # vestibular and visual signals (stance_sim.sensors: IMU frame 'head' on the HAT, world = room)
+    imu_orientation: np.ndarray          # (B,4) w, x, y, z of the HAT frame in the world
+    imu_angular_velocity: np.ndarray     # (B,3) rad/s, HAT frame
+    imu_linear_acceleration: np.ndarray  # (B,3) m/s², HAT frame, specific force of the head point
+    head_position: np.ndarray            # (B,3) m, world (x anterior)
+    head_velocity: np.ndarray            # (B,3) m/s, world
     sphere_force: np.ndarray      # (B,S,3) N, per contact sphere
     failed: np.ndarray            # (B,) bool
     fail_time: np.ndarray         # (B,) s, nan while standing
@@ -253,6 +259,8 @@ class Plant:
         self.status = np.zeros((B, 5), dtype=np.int64)
         self.steps = np.zeros(B, dtype=np.int64)
         self._sense_buf = np.zeros((B, tick.sense_width(M)))
+        #: IMU body and head point (stance_sim.sensors.sensor_spec)
+        self.sensor_spec = sensors.sensor_spec(mjm)
         self._slices = tick.sense_slices(M)
         self._addrs = np.stack([mjc.field_addresses(d) for d in self.data])
         self._dptrs = np.array([d._address for d in self.data], dtype=np.int64)
@@ -331,6 +339,21 @@ class Plant:
             out[i] = self._scratch.ten_length[self._tendon_ids]
         return out
 
+    def channel_references(self, posture: np.ndarray) -> np.ndarray:
+        """(B, 2): HAT pitch (rad, :func:`stance_sim.sensors.pitch_of`) and head AP position (m,
+        world) with the model placed in each posture (B,7) rad, feet flat and centred at x = 0 —
+        the vestibular and visual set points of the objective posture."""
+        qpos = self._posture_qpos(posture, penetration=0.0)
+        h = int(self.sensor_spec[0][0])
+        head = np.asarray(self.sensor_spec[1][:3])
+        out = np.empty((qpos.shape[0], 2))
+        for i, row in enumerate(qpos):
+            self._scratch.qpos[:] = row
+            mujoco.mj_kinematics(self.mj_model, self._scratch)
+            out[i, 0] = sensors.pitch_of(self._scratch.xquat[h].copy())
+            out[i, 1] = (self._scratch.xpos[h] + self._scratch.xmat[h].reshape(3, 3) @ head)[0]
+        return out
+
     def _broadcast(self, x, shape, name: str) -> np.ndarray:
         arr = np.asarray(x, dtype=float)
         try:
@@ -375,10 +398,10 @@ class Plant:
         if self.backend == "numba":
             tick.settle_rows(rows, self._addrs, self.layout_cached, self.act, self.fib, self.ft, self.sph, self.wr,
                              self.steps, self.ground, self.muscles.tol, self.muscles.max_extra_iters)
-            tick.sense_rows(rows, self._addrs, self.layout_cached, self.sph, self._sense_buf)
+            tick.sense_rows(rows, self._addrs, self.layout_cached, self.sph, self._sense_buf, *self.sensor_spec)
         else:
             self._reference.settle(rows)
-            self._reference.sense(rows, self._sense_buf)
+            self._reference.sense(rows, self._sense_buf, tick_acc=False)
         self._reset_done = True
         self._last_sensing = self._sensing()
         return self._last_sensing
@@ -468,7 +491,7 @@ class Plant:
             return
         layout = self.layout_cached
         args = (self._mptr, self._dptrs, self._addrs, layout) + self.state_arrays() + (
-            u, self.push, self.ground, self.motor, self._sense_buf)
+            u, self.push, self.ground, self.motor, self._sense_buf) + self.sensor_spec
         n = min(self.nthread, rows.size)
         if n <= 1:
             tick.step_rows(rows, *args)
@@ -569,6 +592,11 @@ class Plant:
             com_vel=c(buf[:, sl["com_vel"]]),
             cop=c(buf[:, sl["cop"]]),
             grf=c(buf[:, sl["grf"]].reshape(B, 2, 6)),
+            imu_orientation=c(buf[:, sl["imu_orientation"]]),
+            imu_angular_velocity=c(buf[:, sl["imu_angular_velocity"]]),
+            imu_linear_acceleration=c(buf[:, sl["imu_linear_acceleration"]]),
+            head_position=c(buf[:, sl["head_position"]]),
+            head_velocity=c(buf[:, sl["head_velocity"]]),
             sphere_force=c(self.sph[:, :, :3]),
             failed=failed,
             fail_time=self.fail_time if any_failed else np.full(B, np.nan),

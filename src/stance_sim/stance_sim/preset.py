@@ -29,7 +29,8 @@ from typing import Any
 import numpy as np
 import yaml
 
-from stance_sim.contract import DEFAULT_PRESET, GAIN_NAMES, MODELS, MUSCLE_SETS, PRESET_KINDS
+from stance_sim.contract import (CHANNEL_DELAYS, CHANNEL_NAMES, CHANNEL_SIGNALS, DEFAULT_PRESET, GAIN_NAMES, MODELS,
+                                 MUSCLE_SETS, PRESET_KINDS)
 from stance_sim.errors import PresetError
 from stance_sim.timing import ticks
 
@@ -40,7 +41,8 @@ JOINT_NAMES: tuple[str, ...] = (
 )
 N_PAIRS = 35
 KINDS = PRESET_KINDS
-TOP_KEYS = ("name", "kind", "model", "muscle_set", "delays", "posture", "u_ff", "gains", "noise", "provenance")
+TOP_KEYS = ("name", "kind", "model", "muscle_set", "delays", "posture", "u_ff", "gains", "noise", "vestibular",
+            "visual", "provenance")
 #: the optional noise section: its keys and defaults (units: fractions of L0 and V_max for the
 #: sensory channels, excitation units for the motor channel, Hz; docs in models/presets/SCHEMA.md)
 NOISE_DEFAULTS = {"seed": 0, "sensory_noise": 0.0, "sensory_velocity_noise": 0.0, "motor_noise": 0.0,
@@ -152,6 +154,15 @@ class Preset:
     provenance: dict[str, Any] = field(default_factory=dict)
     #: the noise section (NOISE_DEFAULTS keys) or None when the preset has none (no noise)
     noise: dict[str, Any] | None = None
+    #: the vestibular and visual sections ({'delay': s, 'gains': {18 names}, 'noise': {signal: SD}},
+    #: see validate_channel) of the channels the preset has; absent = zero gains
+    channels: dict[str, dict[str, Any]] = field(default_factory=dict)
+
+    def channel(self, name: str) -> dict[str, Any]:
+        """The ``vestibular`` or ``visual`` section, or its defaults (zero gains) when absent."""
+        if name not in CHANNEL_NAMES:
+            raise PresetError(f"channel: {name!r} is not one of {CHANNEL_NAMES}")
+        return self.channels.get(name) or channel_defaults(name)
 
     @property
     def complete(self) -> bool:
@@ -188,6 +199,10 @@ class Preset:
         d["gains"] = dict(self.gains)
         if self.noise is not None:
             d["noise"] = dict(self.noise)
+        for name in CHANNEL_NAMES:
+            if name in self.channels:
+                c = self.channels[name]
+                d[name] = {"delay": c["delay"], "gains": dict(c["gains"]), "noise": dict(c["noise"])}
         d["provenance"] = dict(self.provenance)
         return d
 
@@ -245,9 +260,52 @@ def validate(doc: Any, pair_names: Sequence[str] | None = None, period: float | 
     prov = d.get("provenance") or {}
     prov = dict(_mapping(prov, "provenance"))
     noise = validate_noise(d["noise"]) if d.get("noise") is not None else None
+    channels = {c: validate_channel(c, d[c], period) for c in CHANNEL_NAMES if d.get(c) is not None}
     return Preset(name=name, kind=kind, model=d["model"], muscle_set=d["muscle_set"], tau_fb=tau_fb,
                   tau_trans=tau_trans, initial_posture=initial, objective_posture=objective,
-                  u_ff=u_ff, gains=gains, provenance=prov, noise=noise)
+                  u_ff=u_ff, gains=gains, provenance=prov, noise=noise, channels=channels)
+
+
+def channel_defaults(name: str) -> dict[str, Any]:
+    """A channel section with zero gains, the default delay and no noise."""
+    return {"delay": CHANNEL_DELAYS[name], "gains": {g: 0.0 for g in GAIN_NAMES},
+            "noise": {s: 0.0 for s in CHANNEL_SIGNALS[name]}}
+
+
+def validate_channel(name: str, section: Any, period: float | None = None) -> dict[str, Any]:
+    """A ``vestibular`` or ``visual`` section: ``delay`` (s, ≥ 0, default of CHANNEL_DELAYS),
+    ``gains`` (the 18 GAIN_NAMES; kp on the signal, kd on its rate; default 0) and ``noise``
+    (SD per signal of CHANNEL_SIGNALS; default 0). PresetError naming a bad field."""
+    m = _mapping(section, name)
+    unknown = [k for k in m if k not in ("delay", "gains", "noise")]
+    if unknown:
+        raise PresetError(f"{name}: unknown fields {unknown} (allowed: delay, gains, noise)")
+    out = channel_defaults(name)
+    if m.get("delay") is not None:
+        v = _number(m["delay"], f"{name}.delay")
+        if v < 0:
+            raise PresetError(f"{name}.delay: a delay must be ≥ 0 s, got {v!r}")
+        if period is not None:
+            try:
+                ticks(v, period)
+            except ValueError as exc:
+                raise PresetError(f"{name}.delay: {v!r} s is not a multiple of the control period {period!r} s "
+                                  f"({exc})") from None
+        out["delay"] = v
+    if m.get("gains") is not None:
+        g = _named_values(m["gains"], GAIN_NAMES, len(GAIN_NAMES), f"{name}.gains")
+        out["gains"] = g
+    if m.get("noise") is not None:
+        n = _mapping(m["noise"], f"{name}.noise")
+        bad = [k for k in n if k not in CHANNEL_SIGNALS[name]]
+        if bad:
+            raise PresetError(f"{name}.noise: unknown signals {bad} (allowed: {list(CHANNEL_SIGNALS[name])})")
+        for k, v in n.items():
+            x = _number(v, f"{name}.noise.{k}")
+            if x < 0:
+                raise PresetError(f"{name}.noise.{k}: an SD must be ≥ 0, got {x!r}")
+            out["noise"][k] = x
+    return out
 
 
 def validate_noise(section: Any) -> dict[str, Any]:

@@ -16,6 +16,7 @@ from .activation import activation_step
 from .constants import ACTIVATION_MIN
 from .contact import PlantContact
 from .noise import STREAM_MOTOR, noise_row
+from .sensors import channels_numpy
 from .vec import cross, point_velocity
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -126,11 +127,15 @@ class ReferencePhysics:
                     p.status[b, 0], p.status[b, 2], p.status[b, 3] = 1, code, p.steps[b]
         self.sense(rows, sense_out)
 
-    def sense(self, rows: np.ndarray, out: np.ndarray) -> None:
+    def sense(self, rows: np.ndarray, out: np.ndarray, tick_acc: bool = True) -> None:
+        """Sensing rows (tick.sense_row's layout, then the stance_sim.sensors row; the head
+        acceleration over the tick when ``tick_acc``, else 0 as after a reset)."""
         p = self.p
         sl = p._slices
+        period = p.dt * p.substeps if tick_acc else 0.0
         for b in (int(r) for r in rows):
             d = p.data[b]
+            channels_numpy(d, *p.sensor_spec, period, out[b, sl["channels"]])
             out[b, sl["coords"]] = d.qpos[np.concatenate([p._q_adr, p._pelvis_q_adr])]
             out[b, sl["coord_vel"]] = d.qvel[np.concatenate([p._v_adr, p._pelvis_v_adr])]
             out[b, sl["mt_length"]] = d.ten_length[p._tendon_ids]

@@ -41,7 +41,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import kernels, mjc, noise
+from . import kernels, mjc, noise, sensors
 from .kernels import jit
 
 #: CoM height below which the model has collapsed (paper, "Variable design"), m.
@@ -277,23 +277,44 @@ def sense_row(b, addr, layout, sph, out_k):
 
 
 def sense_slices(n_muscles: int, n_coords: int = 10) -> dict[str, slice]:
-    """Where each quantity sits in a row written by :func:`sense_row` (n_coords = 7 joints + 3 pelvis)."""
+    """Where each quantity sits in a row written by :func:`sense_row` (n_coords = 7 joints + 3
+    pelvis), then the vestibular/visual channel row of :mod:`stance_sim.sensors`."""
     M, o = n_muscles, 2 * n_coords
-    return {"coords": slice(0, n_coords), "coord_vel": slice(n_coords, o),
-            "mt_length": slice(o, o + M), "mt_velocity": slice(o + M, o + 2 * M),
-            "com": slice(o + 2 * M, o + 2 * M + 3), "com_vel": slice(o + 2 * M + 3, o + 2 * M + 6),
-            "grf": slice(o + 2 * M + 6, o + 2 * M + 18), "cop": slice(o + 2 * M + 18, o + 2 * M + 21)}
+    out = {"coords": slice(0, n_coords), "coord_vel": slice(n_coords, o),
+           "mt_length": slice(o, o + M), "mt_velocity": slice(o + M, o + 2 * M),
+           "com": slice(o + 2 * M, o + 2 * M + 3), "com_vel": slice(o + 2 * M + 3, o + 2 * M + 6),
+           "grf": slice(o + 2 * M + 6, o + 2 * M + 18), "cop": slice(o + 2 * M + 18, o + 2 * M + 21)}
+    c = _channels_offset(n_muscles, n_coords)
+    out.update({k: slice(c + s.start, c + s.stop) for k, s in sensors.SLICES.items()})
+    out["channels"] = slice(c, c + sensors.WIDTH)
+    return out
+
+
+def _channels_offset(n_muscles: int, n_coords: int = 10) -> int:
+    return 2 * n_coords + 2 * n_muscles + 21
 
 
 def sense_width(n_muscles: int, n_coords: int = 10) -> int:
-    return 2 * n_coords + 2 * n_muscles + 21
+    return _channels_offset(n_muscles, n_coords) + sensors.WIDTH
+
+
+@jit
+def _channels(addr, layout, spec_i, spec_f, tick_acc, row):
+    """The :mod:`stance_sim.sensors` row at the end of a sensing row (acceleration over the tick
+    when ``tick_acc``: the previous tick's head velocity is still in the row)."""
+    idim = layout[5]
+    fpar = layout[6]
+    c = row.shape[0] - sensors.WIDTH
+    period = fpar[_DT] * idim[_NSUB] if tick_acc else 0.0
+    sensors.channels_row(addr, spec_i, spec_f, period, row[c:])
 
 
 @jit
 def step_rows(rows, m_ptr, d_ptrs, addrs, layout, act, exc, fib, ft, sph, wr, status, steps, u, push, ground,
-              motor, sense_out):
+              motor, sense_out, spec_i, spec_f):
     """One control tick for the simulations ``rows`` (each with its row of u (B, M)), then their
-    sensing rows into sense_out (B, K). Rows are independent: any split over threads is exact."""
+    sensing rows into sense_out (B, K) (``spec_i``, ``spec_f``: :func:`stance_sim.sensors.sensor_spec`).
+    Rows are independent: any split over threads is exact."""
     for r in range(rows.shape[0]):
         b = rows[r]
         plant_tick(b, m_ptr, d_ptrs[b], addrs[b], layout, act, exc, fib, ft, sph, wr, status, steps, u[b],
@@ -301,13 +322,16 @@ def step_rows(rows, m_ptr, d_ptrs, addrs, layout, act, exc, fib, ft, sph, wr, st
     for r in range(rows.shape[0]):
         b = rows[r]
         sense_row(b, addrs[b], layout, sph, sense_out[b])
+        _channels(addrs[b], layout, spec_i, spec_f, True, sense_out[b])
 
 
 @jit
-def sense_rows(rows, addrs, layout, sph, sense_out):
+def sense_rows(rows, addrs, layout, sph, sense_out, spec_i, spec_f):
+    """Sensing rows of ``rows`` at their current state (after a reset: zero head acceleration)."""
     for r in range(rows.shape[0]):
         b = rows[r]
         sense_row(b, addrs[b], layout, sph, sense_out[b])
+        _channels(addrs[b], layout, spec_i, spec_f, False, sense_out[b])
 
 
 @jit
