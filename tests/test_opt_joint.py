@@ -181,3 +181,44 @@ def _seed_and_model():
     from stance_sim.model import load_model
     model = load_model()
     return load_preset(SEED_PRESET, pair_names=model.pair_names), model
+
+
+def test_channel_gains_are_searched_signed_over_the_chosen_groups():
+    prob = _problem()
+    p = JD.JointParametrisation(prob, "logit", channels=("vestibular",), channel_groups=("ankle_ext", "hip_ext"))
+    assert p.n_x == JD.N_X + 4 and p.x0().shape == (JD.N_X + 4,)
+    assert p.channel_gains(p.x0()[None])[0].tolist() == [0.0] * 36
+    x = np.zeros((1, p.n_x))
+    x[0, JD.N_X:] = [-1.0, 2.0, 0.5, -0.5]     # GAIN_NAMES order: kp, kd of hip_ext, then of ankle_ext
+    g = p.channel_gains(x)[0]
+    from stance_controller.gains import GAIN_NAMES
+    named = {n: g[i] for i, n in enumerate(GAIN_NAMES) if g[i] != 0}
+    assert named == {"kp_hip_ext": -1.0, "kd_hip_ext": 2.0 * 0.3, "kp_ankle_ext": 0.5, "kd_ankle_ext": -0.5 * 0.3}
+    assert not np.any(g[18:])                 # the visual channel is not searched
+    assert JD.JointParametrisation(prob).channel_gains(np.zeros((1, JD.N_X))) is None
+    with pytest.raises(ValueError, match="unknown"):
+        JD.JointSettings(channels=("vision",))
+
+
+def test_joint_cli_with_channels_writes_a_multisensory_preset(tmp_path):
+    """A tiny real run over the vestibular and visual ankle gains: the preset carries both
+    sections, and its candidate replays in stance-episode to the same J_stability."""
+    from stance_optimizer.cli import main
+    run = tmp_path / "ms"
+    args = _cli_args(run) + ["--channels", "vestibular", "visual", "--channel-groups", "ankle_ext", "ankle_flex",
+                             "--visual-delay", "0.12", "--label", "ms"]
+    assert main(args) == 0
+    cands = json.loads((run / "joint_ms_candidates.json").read_text())["candidates"]
+    assert len(cands[0]["channel_gains"]) == 36 and any(v != 0 for v in cands[0]["channel_gains"])
+    from stance_controller.preset import load_preset
+    from stance_controller.channels import Channels
+    from stance_sim.model import load_model
+    model = load_model()
+    pre = load_preset(run / "presets" / "opt_joint_ms_seed3.yaml", pair_names=model.pair_names)
+    ch = Channels.from_preset(pre)
+    assert ch.visual.delay == 0.12 and ch.vestibular.delay == 0.05
+    np.testing.assert_array_equal(ch.group_gains(), cands[0]["channel_gains"])
+    from stance_controller.episode import EpisodeConfig, preset_episode, run_episodes
+    spec, fields = preset_episode(model, pre)
+    r = run_episodes(model, spec, EpisodeConfig(duration=0.4, **fields))
+    assert r.j_stability[0] == pytest.approx(cands[0]["validation"]["0.4"]["j_stability"], rel=1e-12)

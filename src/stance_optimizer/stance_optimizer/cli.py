@@ -107,6 +107,14 @@ def _joint_arguments(ap: argparse.ArgumentParser) -> None:
     g.add_argument("--emg-ranges", default=None, help="EMG range YAML (default: the evaluator's data file)")
     g.add_argument("--preset-name", default=None, help="default opt_joint_<label>_seed<seed>")
     g.add_argument("--no-preset", action="store_true", help="write no preset")
+    g.add_argument("--channels", nargs="*", choices=("vestibular", "visual"), default=(),
+                   help="also search these channels' gains (signed; stance_controller.channels)")
+    g.add_argument("--channel-groups", nargs="*", default=(), metavar="GROUP",
+                   help="muscle groups whose channel gains are searched (default: all nine)")
+    g.add_argument("--vestibular-delay", type=float, default=None,
+                   help="s; vestibular sensory delay (default: the seed preset's, else 0.05)")
+    g.add_argument("--visual-delay", type=float, default=None,
+                   help="s; visual sensory delay (default: the seed preset's, else 0.10)")
     g.add_argument("--report", action="store_true",
                    help="only merge the run folder's joint_*_candidates.json into joint_pareto.md")
 

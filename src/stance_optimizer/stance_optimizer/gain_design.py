@@ -155,8 +155,10 @@ def uff_pairs(u_ff: np.ndarray, pair_index: Sequence[int], n_pairs: int) -> tupl
 
 
 def write_preset(path: str | pathlib.Path, name: str, model: Any, problem: GainProblem, gains: np.ndarray,
-                 res: CmaResult, tau_fb: float, tau_trans: float, seed: int, extra: dict[str, Any] | None = None) -> Any:
-    """Save the design as a controller preset (Table 2 analogue) with provenance."""
+                 res: CmaResult, tau_fb: float, tau_trans: float, seed: int, extra: dict[str, Any] | None = None,
+                 channels: dict[str, dict] | None = None) -> Any:
+    """Save the design as a controller preset (Table 2 analogue) with provenance; ``channels``: its
+    vestibular/visual sections (``stance_controller.channels.Channels.sections``), if any."""
     from stance_controller.gains import GAIN_NAMES
     from stance_controller.preset import JOINT_NAMES, Preset, save_preset
     pair_names = list(model.pair_names)
@@ -172,7 +174,8 @@ def write_preset(path: str | pathlib.Path, name: str, model: Any, problem: GainP
     preset = Preset(name=name, tau_fb=float(tau_fb), tau_trans=float(tau_trans), initial_posture=posture,
                     objective_posture=dict(posture), gains={n: float(g) for n, g in zip(GAIN_NAMES, gains)},
                     u_ff={n: float(v) for n, v in zip(pair_names, u35)},
-                    muscle_set=getattr(model, "muscle_set", "gait2392"), provenance=prov)
+                    muscle_set=getattr(model, "muscle_set", "gait2392"), provenance=prov,
+                    channels=dict(channels or {}))
     path = pathlib.Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     save_preset(preset, path)

@@ -32,7 +32,22 @@ def _per_stage(values: Any, n: int, name: str) -> list:
     return vals
 
 
-def settings_from_args(args: argparse.Namespace) -> Any:
+def seed_channels(args: argparse.Namespace, preset: Any) -> Any:
+    """The seed preset's vestibular/visual channels with the delays of --vestibular-delay / --visual-delay."""
+    import dataclasses as dc
+    from stance_controller.channels import Channels
+    ch = Channels.from_preset(preset)
+    try:
+        if getattr(args, "vestibular_delay", None) is not None:
+            ch = dc.replace(ch, vestibular=dc.replace(ch.vestibular, delay=float(args.vestibular_delay)))
+        if getattr(args, "visual_delay", None) is not None:
+            ch = dc.replace(ch, visual=dc.replace(ch.visual, delay=float(args.visual_delay)))
+    except Exception as exc:
+        raise SystemExit(f"stance-optimize joint: {exc}") from None
+    return ch
+
+
+def settings_from_args(args: argparse.Namespace, channel_fields: dict | None = None) -> Any:
     from .joint_design import JointSettings, Stage
     n = len(args.stages)
     gens = _per_stage(args.stage_generations, n, "--stage-generations")
@@ -42,7 +57,9 @@ def settings_from_args(args: argparse.Namespace) -> Any:
         return JointSettings(stages=stages, popsize=args.popsize, seed=args.seed, uff_param=args.uff_param,
                              sigma_uff=args.sigma_uff, w_effort=args.w_effort, hold_norm=args.hold_norm,
                              w_emg=args.w_emg,
-                             validate=tuple(args.validate_durations), validate_top=args.validate_top)
+                             validate=tuple(args.validate_durations), validate_top=args.validate_top,
+                             channels=tuple(args.channels or ()), channel_groups=tuple(args.channel_groups or ()),
+                             channel_fields=tuple(sorted(channel_fields.items())) if channel_fields else ())
     except ValueError as exc:
         raise SystemExit(f"stance-optimize joint: {exc}") from None
 
@@ -54,14 +71,15 @@ def run_joint_stage(args: argparse.Namespace, run: pathlib.Path, model: Any, bac
     from . import joint_report as JR
     from .emg_ranges import load_emg_ranges
     from .evaluators import EpisodeEvaluator
-    settings = settings_from_args(args)
-    if not settings.validate:
-        raise SystemExit("stance-optimize joint: give at least one --validate-durations value")
     ranges = load_emg_ranges(args.emg_ranges)
     try:
         preset = load_preset(args.seed_preset, pair_names=model.pair_names)
     except PresetError as exc:
         raise SystemExit(f"stance-optimize joint: {exc}") from None
+    channels = seed_channels(args, preset)
+    settings = settings_from_args(args, channels.config_fields())
+    if not settings.validate:
+        raise SystemExit("stance-optimize joint: give at least one --validate-durations value")
     if not preset.complete:
         raise SystemExit(f"stance-optimize joint: seed preset {args.seed_preset} has no u_ff (kind {preset.kind})")
     problem = JD.JointProblem.from_preset(preset, model, label=args.label, emg_ranges=ranges)
@@ -76,6 +94,8 @@ def run_joint_stage(args: argparse.Namespace, run: pathlib.Path, model: Any, bac
             "stages": [[s.duration, s.generations, s.sigma0] for s in settings.stages],
             "uff_param": settings.uff_param, "sigma_uff": settings.sigma_uff, "w_effort": settings.w_effort,
             "hold_norm": settings.hold_norm, "w_emg": settings.w_emg, "validate": list(settings.validate),
+            "channels": list(settings.channels), "channel_groups": list(settings.channel_groups),
+            "channel_fields": dict(settings.channel_fields),
             "stage_wall_s": stage_walls, "stage_holders": [
                 int(sum(int(np.sum(r.info["t_fail"] >= st.duration)) for r in s.history))
                 for s, st in zip(res.stages, settings.stages)]}
@@ -94,13 +114,14 @@ def run_joint_stage(args: argparse.Namespace, run: pathlib.Path, model: Any, bac
         return
     name = args.preset_name or f"opt_joint_{args.label}_seed{args.seed}"
     path = write_joint_preset(pathlib.Path(args.preset_dir) / f"{name}.yaml", name, model, problem, best, res,
-                              meta, ranges, args.seed)
+                              meta, ranges, args.seed, channels)
     print(f"most plausible stander: Σc² {best['u_ff_norm']:.3f} -> {path}")
 
 
 def write_joint_preset(path: pathlib.Path, name: str, model: Any, problem: Any, cand: dict[str, Any], res: Any,
-                       meta: dict[str, Any], ranges: dict, seed: int) -> pathlib.Path:
-    """The candidate as a controller preset with its provenance (search settings, validations, EMG)."""
+                       meta: dict[str, Any], ranges: dict, seed: int, channels: Any = None) -> pathlib.Path:
+    """The candidate as a controller preset with its provenance (search settings, validations, EMG);
+    ``channels`` (the search's Channels: delays and noise) gets the candidate's channel gains."""
     from stance_controller.neural import expand_pairs
     from .gain_design import GainProblem, write_preset
     from .joint_report import measured_summary
@@ -116,7 +137,15 @@ def write_joint_preset(path: pathlib.Path, name: str, model: Any, problem: Any, 
              "emg": {"window": f"mean activation over the second half of the {longest} s validation, right side",
                      "muscles": measured_summary(np.asarray(cand["validation"][longest]["mean_activation"]),
                                                  model.muscle_names, ranges)}}
-    write_preset(path, name, model, gp, np.asarray(cand["gains"]), res.stages[-1], 0.04, 0.04, seed, extra)
+    sections = None
+    if cand.get("channel_gains") is not None and channels is not None:
+        import dataclasses as dc
+        g = np.asarray(cand["channel_gains"])
+        ch = dc.replace(channels, vestibular=dc.replace(channels.vestibular, gains=tuple(g[:18])),
+                        visual=dc.replace(channels.visual, gains=tuple(g[18:])))
+        sections = {k: v for k, v in ch.sections().items() if getattr(ch, k).active}
+    write_preset(path, name, model, gp, np.asarray(cand["gains"]), res.stages[-1], 0.04, 0.04, seed, extra,
+                 channels=sections)
     return path
 
 

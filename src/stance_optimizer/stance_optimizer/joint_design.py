@@ -9,6 +9,10 @@ Search vector x (53,) = [z (35 pairs, model ``pair_names`` order), y (18, ``GAIN
   step in z is a relative step in c (like the gains' log), near 1 it saturates.
   ``bounded``: c_p = c_seed,p + z_p with CMA-ES bounds [0, 1].
 * gains: g = max(g_seed, 1e-3)·exp(y) (the gain stage's ``log`` parametrisation).
+* vestibular/visual channel gains (``channels``, :mod:`stance_controller.channels`; signed):
+  g = g_seed + CHANNEL_SCALE·w for the searched (channel, signal, group) entries (``channel_groups``,
+  default all nine groups), so x = [z, y, w]; the channels' delays and noise are
+  ``channel_fields`` (EpisodeConfig fields, e.g. from the seed preset).
 * x0 = 0 is the seed controller (any stander, e.g. a preset); ``sigma_uff`` scales σ on z.
 
 Cost (minimised), Σc² = ‖u_ff‖ = Σ c_m² over the 70 muscles (``stance_controller.episode.uff_norm``):
@@ -61,6 +65,10 @@ from .progress import Progress
 
 N_PAIRS, N_GAINS = 35, 18
 N_X = N_PAIRS + N_GAINS
+#: the two channels' 36 group gains: vestibular then visual, GAIN_NAMES order each
+N_CHANNEL_GAINS = 2 * N_GAINS
+#: search-unit scale of a channel gain: vestibular kp 1/rad, kd s/rad; visual kp 1/m, kd s/m
+CHANNEL_SCALE = {("vestibular", "kp"): 1.0, ("vestibular", "kd"): 0.3, ("visual", "kp"): 1.0, ("visual", "kd"): 0.3}
 #: smallest / largest seed u_ff in the logit parametrisation (logit(0) would be −inf)
 LOGIT_EPS = 1e-3
 VALIDATION_VERSION = 1
@@ -102,8 +110,20 @@ class JointSettings:
     w_emg: float = 0.0            # weight of Σ dev² of the EMG-range deviations (JointProblem.emg_*)
     validate: tuple[float, ...] = (60.0, 120.0)
     validate_top: int = 4
+    #: channels whose gains are searched ('vestibular', 'visual'), over these muscle groups (() = all)
+    channels: tuple[str, ...] = ()
+    channel_groups: tuple[str, ...] = ()
+    #: EpisodeConfig fields of the channels (delays s, noise SDs), as (name, value) pairs
+    channel_fields: tuple[tuple[str, float], ...] = ()
 
     def __post_init__(self) -> None:
+        from stance_sim.contract import CHANNEL_NAMES, GAIN_GROUPS
+        bad = [c for c in self.channels if c not in CHANNEL_NAMES]
+        if bad:
+            raise ValueError(f"channels: unknown {bad} (known: {list(CHANNEL_NAMES)})")
+        bad = [g for g in self.channel_groups if g not in GAIN_GROUPS]
+        if bad:
+            raise ValueError(f"channel_groups: unknown {bad} (known: {list(GAIN_GROUPS)})")
         if not self.stages:
             raise ValueError("at least one curriculum stage is needed")
         if self.uff_param not in ("logit", "bounded"):
@@ -136,8 +156,13 @@ class JointProblem:
     emg_index: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0, dtype=int))
     emg_low: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
     emg_high: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
+    #: (36,) vestibular then visual group gains of the seed controller (zeros: proprioception only)
+    seed_channel_gains: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(N_CHANNEL_GAINS))
 
     def __post_init__(self) -> None:
+        self.seed_channel_gains = np.asarray(self.seed_channel_gains, dtype=float).ravel()
+        if self.seed_channel_gains.shape != (N_CHANNEL_GAINS,) or not np.all(np.isfinite(self.seed_channel_gains)):
+            raise ValueError(f"seed_channel_gains must be {N_CHANNEL_GAINS} finite values")
         self.posture = np.asarray(self.posture, dtype=float).ravel()
         self.pair_index = np.asarray(self.pair_index, dtype=int).ravel()
         self.seed_uff = np.asarray(self.seed_uff, dtype=float).ravel()
@@ -170,9 +195,11 @@ class JointProblem:
                 idx.append(names.index(f"{MODEL_MUSCLE[m]}_r"))
                 lo.append(np.nan if a is None else a)
                 hi.append(np.nan if b is None else b)
+        from stance_controller.channels import Channels
         return cls(posture=preset.posture_array("objective"), groups=model.groups, pair_index=model.pair_index,
                    seed_uff=preset.u_ff_array(model.pair_names), seed_gains=preset.gains_array(), label=label,
-                   emg_index=np.array(idx, dtype=int), emg_low=np.array(lo, float), emg_high=np.array(hi, float))
+                   emg_index=np.array(idx, dtype=int), emg_low=np.array(lo, float), emg_high=np.array(hi, float),
+                   seed_channel_gains=Channels.from_preset(preset).group_gains())
 
     def emg_sq_deviation(self, mean_activation: np.ndarray) -> np.ndarray:
         """Σ dev² (B,) over the EMG muscles of mean activations (B, 70); nan activations count as 0."""
@@ -228,15 +255,47 @@ class JointParametrisation:
     problem: JointProblem
     uff_param: str = "logit"
     hold_norm: float | None = None
+    channels: tuple[str, ...] = ()
+    channel_groups: tuple[str, ...] = ()
+
+    @property
+    def channel_index(self) -> np.ndarray:
+        """Entries of the (36,) channel gains that are searched, in x order."""
+        from stance_sim.contract import CHANNEL_NAMES, GAIN_GROUPS, GAIN_NAMES
+        groups = self.channel_groups or GAIN_GROUPS
+        return np.array([CHANNEL_NAMES.index(c) * N_GAINS + j for c in CHANNEL_NAMES if c in self.channels
+                         for j, n in enumerate(GAIN_NAMES) if n.split("_", 1)[1] in groups], dtype=int)
+
+    @property
+    def channel_scale(self) -> np.ndarray:
+        from stance_sim.contract import CHANNEL_NAMES, GAIN_NAMES
+        return np.array([CHANNEL_SCALE[(CHANNEL_NAMES[i // N_GAINS], GAIN_NAMES[i % N_GAINS][:2])]
+                         for i in self.channel_index])
+
+    @property
+    def n_x(self) -> int:
+        return N_X + self.channel_index.size
 
     def x0(self) -> np.ndarray:
-        return np.zeros(N_X)
+        return np.zeros(self.n_x)
 
     def bounds(self) -> list[list[float]] | None:
         if self.uff_param != "bounded":
             return None
         c = self.problem.seed_uff
-        return [list(-c) + [-np.inf] * N_GAINS, list(1.0 - c) + [np.inf] * N_GAINS]
+        n = self.channel_index.size
+        return [list(-c) + [-np.inf] * (N_GAINS + n), list(1.0 - c) + [np.inf] * (N_GAINS + n)]
+
+    def channel_gains(self, X: np.ndarray) -> np.ndarray | None:
+        """(λ, 36) channel group gains of the candidates, or None when the controller has none."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        seed = self.problem.seed_channel_gains
+        idx = self.channel_index
+        if idx.size == 0 and not np.any(seed != 0):
+            return None
+        out = np.repeat(seed[None, :], X.shape[0], axis=0)
+        out[:, idx] += self.channel_scale[None, :] * X[:, N_X:]
+        return out
 
     def raw_uff(self, X: np.ndarray) -> np.ndarray:
         """(λ, 35) u_ff before the held-norm projection."""
@@ -249,19 +308,21 @@ class JointParametrisation:
     def to_controller(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(u_ff (λ,35), gains (λ,18), raw Σc² (λ,)) of the candidates X (λ, 53)."""
         X = np.atleast_2d(np.asarray(X, dtype=float))
-        if X.shape[1] != N_X:
-            raise ValueError(f"joint search vectors have {N_X} entries, got {X.shape[1]}")
+        if X.shape[1] != self.n_x:
+            raise ValueError(f"joint search vectors have {self.n_x} entries, got {X.shape[1]}")
         u = self.raw_uff(X)
         w = self.problem.muscles_per_pair
         raw = (u * u * w[None, :]).sum(axis=1)
         if self.hold_norm is not None:
             u = hold_sum_squares(u, w, self.hold_norm)
-        gains = np.maximum(self.problem.seed_gains, LOG_FLOOR)[None, :] * np.exp(X[:, N_PAIRS:])
+        gains = np.maximum(self.problem.seed_gains, LOG_FLOOR)[None, :] * np.exp(X[:, N_PAIRS:N_X])
         return u, gains, raw
 
 
-def make_joint_spec(problem: JointProblem, u_ff: np.ndarray, gains: np.ndarray) -> Any:
-    """EpisodeSpec for λ candidates: activations start at u_ff, posture = objective posture."""
+def make_joint_spec(problem: JointProblem, u_ff: np.ndarray, gains: np.ndarray,
+                    channel_gains: np.ndarray | None = None) -> Any:
+    """EpisodeSpec for λ candidates: activations start at u_ff, posture = objective posture;
+    ``channel_gains`` (λ, 36) the vestibular/visual group gains (None: none)."""
     from stance_controller.episode import EpisodeSpec
     from stance_controller.gains import expand_gains
     from stance_controller.neural import expand_pairs
@@ -269,14 +330,17 @@ def make_joint_spec(problem: JointProblem, u_ff: np.ndarray, gains: np.ndarray) 
     kp, kd = expand_gains(np.atleast_2d(gains), problem.groups)
     q = np.broadcast_to(problem.posture, (u70.shape[0], 7)).copy()
     return EpisodeSpec(initial_posture=q, objective_posture=q.copy(), initial_activation=u70.copy(),
-                       u_ff=u70, kp=kp, kd=kd)
+                       u_ff=u70, kp=kp, kd=kd,
+                       channel_gains=None if channel_gains is None else np.atleast_2d(channel_gains))
 
 
-def episode_config(duration: float) -> Any:
+def episode_config(duration: float, channel_fields: Sequence[tuple[str, float]] = ()) -> Any:
     """EpisodeConfig of the joint stages and validations: 40 + 40 ms, the plant's failure events,
-    mean activation over the second half (the EMG columns)."""
+    mean activation over the second half (the EMG columns); ``channel_fields`` the channels'
+    delays and noise (EpisodeConfig field, value)."""
     from stance_controller.episode import EpisodeConfig
-    return EpisodeConfig(duration=float(duration), activation_window=(0.5 * duration, float(duration)))
+    return EpisodeConfig(duration=float(duration), activation_window=(0.5 * duration, float(duration)),
+                         **dict(channel_fields))
 
 
 def joint_cost(j_fail: np.ndarray, j_stability: np.ndarray, u_norm: np.ndarray, raw_norm: np.ndarray,
@@ -298,7 +362,8 @@ def joint_objective(problem: JointProblem, episodes: Callable[[Any], Any], param
 
     def evaluate(X: np.ndarray) -> Evaluation:
         u, gains, raw = param.to_controller(X)
-        r = episodes(make_joint_spec(problem, u, gains))
+        cg = param.channel_gains(X)
+        r = episodes(make_joint_spec(problem, u, gains, cg))
         norm = uff_norm(expand_pairs(u, problem.pair_index))
         emg_sq = problem.emg_sq_deviation(r.mean_activation) if settings.w_emg else 0.0
         j = joint_cost(r.j_fail, r.j_stability, norm, raw, settings, emg_sq)
@@ -307,7 +372,8 @@ def joint_objective(problem: JointProblem, episodes: Callable[[Any], Any], param
                               "raw_norm": raw, "u_ff": u, "gains": gains,
                               "mean_activation": np.asarray(r.mean_activation),
                               "fail_reason": np.asarray(list(r.fail_reason), dtype=str),
-                              "final_posture": np.asarray(r.final_posture)})
+                              "final_posture": np.asarray(r.final_posture),
+                              **({} if cg is None else {"channel_gains": cg})})
     return evaluate
 
 
@@ -381,27 +447,32 @@ class JointResult:
 
 def _validate(problem: JointProblem, make_episodes: Callable[[Any], Callable[[Any], Any]],
               picks: list[tuple[GenerationRecord, int]], durations: Sequence[float],
-              path: pathlib.Path | None, resume: bool, progress: bool) -> dict[str, dict[str, Any]]:
+              path: pathlib.Path | None, resume: bool, progress: bool,
+              channel_fields: Sequence[tuple[str, float]] = ()) -> dict[str, dict[str, Any]]:
     """Run the picked controllers over each validation duration; cached per duration in ``path``."""
     u = np.array([rec.info["u_ff"][i] for rec, i in picks])
     g = np.array([rec.info["gains"][i] for rec, i in picks])
+    cg = np.array([rec.info["channel_gains"][i] for rec, i in picks]) if "channel_gains" in picks[0][0].info else None
     done: dict[str, dict[str, Any]] = {}
     if resume and path is not None and path.exists():
         state = ckpt.load(path)
+        same_channels = (cg is None and state.get("channel_gains") is None) or \
+            (cg is not None and state.get("channel_gains") is not None and np.array_equal(state["channel_gains"], cg))
         if state.get("version") == VALIDATION_VERSION and np.array_equal(state["u_ff"], u) \
-                and np.array_equal(state["gains"], g):
+                and np.array_equal(state["gains"], g) and same_channels:
             done = state["done"]
     for d in durations:
         key = f"{d:g}"
         if key in done:
             continue
         t0 = time.perf_counter()
-        r = make_episodes(episode_config(d))(make_joint_spec(problem, u, g))
+        r = make_episodes(episode_config(d, channel_fields))(make_joint_spec(problem, u, g, cg))
         done[key] = {"t_fail": np.asarray(r.t_fail, float), "fail_reason": [str(x) for x in r.fail_reason],
                      "j_stability": np.asarray(r.j_stability, float),
                      "mean_activation": np.asarray(r.mean_activation, float), "wall_s": time.perf_counter() - t0}
         if path is not None:
-            ckpt.save_atomic(path, {"version": VALIDATION_VERSION, "u_ff": u, "gains": g, "done": done})
+            ckpt.save_atomic(path, {"version": VALIDATION_VERSION, "u_ff": u, "gains": g, "channel_gains": cg,
+                                    "done": done})
         if progress:
             stood = int(np.sum(done[key]["t_fail"] >= d))
             print(f"joint[{problem.label}] validation {key} s: {stood}/{len(picks)} stood, "
@@ -418,6 +489,8 @@ def candidate_record(rec: GenerationRecord, i: int, stage: int, duration: float,
         "j_stability": float(rec.info["j_stability"][i]), "u_ff_norm": float(rec.info["u_ff_norm"][i]),
         "u_ff": [float(v) for v in rec.info["u_ff"][i]], "gains": [float(v) for v in rec.info["gains"][i]],
         "mean_activation": [float(v) for v in rec.info["mean_activation"][i]], "validation": {}}
+    if "channel_gains" in rec.info:
+        out["channel_gains"] = [float(v) for v in rec.info["channel_gains"][i]]
     for key, v in validation.items():
         out["validation"][key] = {"t_fail": float(v["t_fail"][k]), "fail_reason": v["fail_reason"][k],
                                   "j_stability": float(v["j_stability"][k]),
@@ -439,8 +512,9 @@ def run_joint(problem: JointProblem, make_episodes: Callable[[Any], Callable[[An
     """
     t_start = time.monotonic()
     run = pathlib.Path(run_dir) if run_dir is not None else None
-    param = JointParametrisation(problem, settings.uff_param, settings.hold_norm)
-    stds = [settings.sigma_uff] * N_PAIRS + [1.0] * N_GAINS
+    param = JointParametrisation(problem, settings.uff_param, settings.hold_norm, tuple(settings.channels),
+                                 tuple(settings.channel_groups))
+    stds = [settings.sigma_uff] * N_PAIRS + [1.0] * N_GAINS + [1.0] * param.channel_index.size
 
     def over_budget() -> bool:
         return wall_budget_s is not None and time.monotonic() - t_start > wall_budget_s
@@ -463,7 +537,8 @@ def run_joint(problem: JointProblem, make_episodes: Callable[[Any], Callable[[An
                                        seed=settings.seed, bounds=param.bounds(), extra_options={"CMA_stds": stds})
             prog = Progress(f"joint[{problem.label}] stage {k + 1}/{len(settings.stages)} ({duration:g} s) generation",
                             int(st.generations), enabled=progress)
-            res = run_cma(joint_objective(problem, make_episodes(episode_config(duration)), param, settings), x0,
+            res = run_cma(joint_objective(problem, make_episodes(episode_config(duration, settings.channel_fields)),
+                                          param, settings), x0,
                           cma_settings, checkpoint_path=stage_path(run, problem.label, k) if run else None,
                           resume=resume, progress=prog, on_generation=on_generation,
                           metadata={"label": problem.label, "stage": k, "duration": duration})
@@ -474,7 +549,8 @@ def run_joint(problem: JointProblem, make_episodes: Callable[[Any], Callable[[An
         last, duration = results[-1], settings.stages[-1].duration
         picks = pick_for_validation(last, duration, int(settings.validate_top))
         vpath = run / f"joint_{problem.label}_validation.pkl" if run else None
-        validation = _validate(problem, make_episodes, picks, settings.validate, vpath, resume, progress)
+        validation = _validate(problem, make_episodes, picks, settings.validate, vpath, resume, progress,
+                               settings.channel_fields)
     except WallBudgetReached as exc:
         if progress:
             print(f"joint[{problem.label}]: {exc}; continue with --resume", flush=True)
