@@ -193,7 +193,9 @@ def test_channel_gains_are_searched_signed_over_the_chosen_groups():
     g = p.channel_gains(x)[0]
     from stance_controller.gains import GAIN_NAMES
     named = {n: g[i] for i, n in enumerate(GAIN_NAMES) if g[i] != 0}
-    assert named == {"kp_hip_ext": -1.0, "kd_hip_ext": 2.0 * 0.3, "kp_ankle_ext": 0.5, "kd_ankle_ext": -0.5 * 0.3}
+    sc = {k[1]: v for k, v in JD.CHANNEL_SCALE.items() if k[0] == "vestibular"}
+    assert named == {"kp_hip_ext": -1.0 * sc["kp"], "kd_hip_ext": 2.0 * sc["kd"], "kp_ankle_ext": 0.5 * sc["kp"],
+                     "kd_ankle_ext": -0.5 * sc["kd"]}
     assert not np.any(g[18:])                 # the visual channel is not searched
     assert JD.JointParametrisation(prob).channel_gains(np.zeros((1, JD.N_X))) is None
     with pytest.raises(ValueError, match="unknown"):

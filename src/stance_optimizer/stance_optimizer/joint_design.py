@@ -67,8 +67,10 @@ N_PAIRS, N_GAINS = 35, 18
 N_X = N_PAIRS + N_GAINS
 #: the two channels' 36 group gains: vestibular then visual, GAIN_NAMES order each
 N_CHANNEL_GAINS = 2 * N_GAINS
-#: search-unit scale of a channel gain: vestibular kp 1/rad, kd s/rad; visual kp 1/m, kd s/m
-CHANNEL_SCALE = {("vestibular", "kp"): 1.0, ("vestibular", "kd"): 0.3, ("visual", "kp"): 1.0, ("visual", "kd"): 0.3}
+#: search-unit scale of a channel gain: vestibular kp 1/rad, kd s/rad; visual kp 1/m, kd s/m. Sized
+#: on the proprioceptive drive of a standing design (opt_joint_l1p2: kp_ankle_ext 57 on the soleus,
+#: r/L0 ≈ 0.17 /rad, is ≈ 10 excitation per rad of ankle rotation; the head moves ≈ 1.6 m per rad)
+CHANNEL_SCALE = {("vestibular", "kp"): 10.0, ("vestibular", "kd"): 1.0, ("visual", "kp"): 5.0, ("visual", "kd"): 1.0}
 #: smallest / largest seed u_ff in the logit parametrisation (logit(0) would be −inf)
 LOGIT_EPS = 1e-3
 VALIDATION_VERSION = 1
