@@ -2,6 +2,10 @@
 status topic, several graphs in parallel under their own namespaces, equal to direct mode."""
 from __future__ import annotations
 
+import contextlib
+import threading
+import time
+
 import numpy as np
 import pytest
 
@@ -152,3 +156,123 @@ def test_a_graph_that_dies_is_reported_not_waited_for(ros_domain):
         with pytest.raises(GraphBackendError, match="exited"):
             ep.run([Job({"duration": 0.2}, {"kp": 1.0})])
         assert all(s.stage == "idle" for s in ep.slots)
+
+
+# --- lost service responses -------------------------------------------------------------------
+NS = "/stance_graph_0"
+
+
+def _lose_responses(node, suffix: str, count: int | None) -> dict:
+    """Serve ``node``'s service ending in ``suffix`` but lose its first ``count`` responses (None:
+    all), as DDS does when the server has not yet matched the client's response reader. Returns
+    the tally {'served': requests served, 'lost': responses lost}."""
+    (srv,) = [s for s in node.services if s.srv_name.endswith(suffix)]
+    send, tally = srv.send_response, {"served": 0, "lost": 0}
+
+    def send_response(response, header):
+        tally["served"] += 1
+        if count is None or tally["lost"] < count:
+            tally["lost"] += 1
+            return
+        send(response, header)
+
+    srv.send_response = send_response   # the SingleThreadedExecutor sends every response through it
+    return tally
+
+
+@contextlib.contextmanager
+def _served(domain: int, make_nodes):
+    """Nodes from ``make_nodes(context)`` spun on a SingleThreadedExecutor in a thread of this
+    process (the graph's side of the services), on ``domain``."""
+    from rclpy.executors import SingleThreadedExecutor
+
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=domain)
+    ex = SingleThreadedExecutor(context=ctx)
+    nodes = make_nodes(ctx)
+    for n in nodes:
+        ex.add_node(n)
+    stop = threading.Event()
+
+    def spin():
+        while not stop.is_set():
+            ex.spin_once(timeout_sec=0.02)
+
+    thread = threading.Thread(target=spin)
+    thread.start()
+    try:
+        yield nodes
+    finally:
+        stop.set()
+        thread.join(timeout=10)
+        for n in nodes:
+            ex.remove_node(n)
+            n.destroy_node()
+        ex.shutdown(timeout_sec=1.0)
+        rclpy.try_shutdown(context=ctx)
+
+
+def _pd_graph(ctx):
+    from rclpy.parameter import Parameter
+    from stance_controller.pd_node import PDControllerNode
+    from stance_sim.plant_node import PlantNode
+
+    ns = ["--ros-args", "-r", f"__ns:={NS}"]
+    return [PlantNode(context=ctx, cli_args=ns, parameter_overrides=[Parameter("autostart", value=False)]),
+            PDControllerNode(context=ctx, cli_args=ns)]
+
+
+def test_lost_responses_are_resent_and_the_episode_runs_once(ros_domain):
+    """The first response of each call (plant and controller parameters, reset, start) is lost
+    after the request was served: the backend re-sends each, takes the newest reset's episode,
+    runs that episode once and returns the outcome an undisturbed run gives."""
+    from stance_optimizer.graph_backend import GraphEpisodes, Job
+
+    job = Job({"preset": "default", "duration": DURATION, "stop_on_failure": True},
+              {"kp": 2.0, "kd": 0.5, "u_base": 0.1})
+    with _served(ros_domain, _pd_graph) as (plant, pd), \
+            GraphEpisodes([NS], controller="stance_pd_controller", call_timeout=0.5, retries=3) as ep:
+        begun = []
+        begin = plant._begin
+        plant._begin = lambda: (begun.append(plant.episode), begin())
+        ep.wait_ready()
+        (ref,) = ep.run([job])
+        tallies = [_lose_responses(plant, "/set_parameters", 1), _lose_responses(pd, "/set_parameters", 1),
+                   _lose_responses(plant, "plant/reset", 1), _lose_responses(plant, "plant/start", 1)]
+        (out,) = ep.run([job])
+    assert [t["lost"] for t in tallies] == [1, 1, 1, 1]            # every call lost a response
+    assert [t["served"] for t in tallies[:3]] == [2, 2, 2]         # … and was re-sent
+    assert ep.resent >= 3
+    assert int(out.values["episode"]) == int(ref.values["episode"]) + 2   # the re-sent reset's number
+    assert begun == [int(ref.values["episode"]), int(out.values["episode"])]   # one run per job
+    assert out.reason == ref.reason and out.tick == ref.tick and out.tick > 0
+    assert (out.t_fail, out.j_stability) == (ref.t_fail, ref.j_stability)
+    np.testing.assert_array_equal(out.q, ref.q)
+
+
+def test_a_service_that_never_answers_is_named_after_bounded_retries(ros_domain):
+    """A plant whose parameter service serves every request but never gets a response through:
+    after 1 + retries tries (0.2 + 0.4 + 0.8 s) GraphBackendError names the node and the
+    service, and the graph is free again."""
+    from rclpy.node import Node
+    from std_srvs.srv import Trigger
+    from stance_optimizer.graph_backend import GraphBackendError, GraphEpisodes, Job
+
+    def nodes(ctx):
+        plant = Node("stance_plant", namespace=NS, context=ctx)
+        for name in ("stance/plant/reset", "stance/plant/start"):
+            plant.create_service(Trigger, name, lambda req, resp: resp)
+        return [plant, Node("stance_pd_controller", namespace=NS, context=ctx)]
+
+    with _served(ros_domain, nodes) as (plant, _), \
+            GraphEpisodes([NS], controller="stance_pd_controller", call_timeout=0.2, retries=2) as ep:
+        tally = _lose_responses(plant, "/set_parameters", None)
+        ep.wait_ready()
+        t0 = time.monotonic()
+        with pytest.raises(GraphBackendError, match=f"{NS}/stance_plant: no response from "
+                                                    f"{NS}/stance_plant/set_parameters .*3 tries"):
+            ep.run([Job({"duration": 0.2}, {"kp": 1.0})])
+        waited = time.monotonic() - t0
+        assert all(s.stage == "idle" and s.call is None for s in ep.slots)
+    assert tally["served"] == 3
+    assert 1.4 <= waited < 10.0, waited

@@ -33,6 +33,30 @@ Example (two local graphs of the neural controller, one batch of episode rows)::
 
 ``GraphEpisodes`` is the layer below: ``run([Job(plant_params, controller_params), …])`` →
 ``[Outcome]`` for any controller node and any parameter names.
+
+Lost responses and retries
+  A ROS 2 service can serve a request and still lose its response: the server sends it before it
+  has matched the client's response reader (Fast DDS waits ~100 ms, then drops it and logs "client
+  will not receive response"). So every call above has a wall-clock limit per try
+  (``call_timeout``, doubled at each try) and is re-sent at most ``retries`` times; then
+  GraphBackendError names the node, the service and the tries. Only the latest try's response
+  is taken. Re-sending is safe because of what each call does on the server:
+
+  * SetParameters (steps 1, 2) sets values: the same request again leaves the same state.
+  * reset (step 3) places the body in its initial posture and numbers a new episode; before
+    start, a second reset gives the same state under the next number, and the number the
+    backend waits for is the one in the response it took.
+  * start (step 3) is the one call that runs something, so the episode number from reset is its
+    request id: the start counts as served as soon as the latched status shows that episode past
+    ``idle``, whether or not a response came. A re-sent start never runs the episode twice (the
+    plant answers ``already running`` or, after the end, refuses with "call reset first"; that
+    refusal is taken as served when the status shows the episode), and the outcome is the status
+    of that episode.
+
+  None of these calls waits for the episode (start returns at once), so ``call_timeout`` is
+  sized from how long a node takes to answer (a reset may rebuild the model: seconds), not from
+  the episode; the episode itself has ``timeout`` (wall s) and the plant's own
+  ``excitation_timeout``.
 """
 from __future__ import annotations
 
@@ -90,6 +114,19 @@ def _param_msg(name: str, value: Any):
     return Parameter(name, value=value).to_parameter_msg()
 
 
+@dataclass
+class _Call:
+    """One service call in flight: the server node (for errors), the client, the request, which
+    try this is, its future and when that try times out (time.monotonic(), s)."""
+
+    node: str
+    client: Any
+    request: Any
+    tries: int
+    future: Any
+    deadline: float
+
+
 class _Slot:
     """The client end of one graph (namespace): its parameter and Trigger clients, its status."""
 
@@ -101,8 +138,10 @@ class _Slot:
         from stance_sim import ros_common as rc
 
         self.ns = ns
-        self.set_plant = node.create_client(SetParameters, f"{C.absolute(C.PLANT_NODE, ns)}/set_parameters")
-        self.set_ctrl = node.create_client(SetParameters, f"{C.absolute(controller, ns)}/set_parameters")
+        self.plant_node = C.absolute(C.PLANT_NODE, ns)
+        self.ctrl_node = C.absolute(controller, ns)
+        self.set_plant = node.create_client(SetParameters, f"{self.plant_node}/set_parameters")
+        self.set_ctrl = node.create_client(SetParameters, f"{self.ctrl_node}/set_parameters")
         self.reset = node.create_client(Trigger, C.absolute(C.SRV_RESET, ns))
         self.start = node.create_client(Trigger, C.absolute(C.SRV_START, ns))
         node.create_subscription(DiagnosticStatus, C.absolute(C.TOPIC_STATUS, ns), self._on_status,
@@ -111,12 +150,27 @@ class _Slot:
         self.message = ""
         self.job: int | None = None
         self.stage = "idle"
-        self.future = None
+        self.call: _Call | None = None
         self.episode = -1
         self.since = 0.0
 
     def clients(self):
         return (self.set_plant, self.set_ctrl, self.reset, self.start)
+
+    def server(self, client) -> str:
+        """The node that serves ``client`` (for error messages)."""
+        return self.ctrl_node if client is self.set_ctrl else self.plant_node
+
+    def drop_call(self) -> None:
+        """Forget the call in flight (a late response to it is then discarded by rclpy)."""
+        if self.call is not None:
+            self.call.client.remove_pending_request(self.call.future)
+        self.call = None
+
+    def started(self) -> bool:
+        """The latched status shows this slot's episode past 'idle': its start was served."""
+        st = self.status
+        return st.get("episode") == str(self.episode) and st.get("state", "idle") != "idle"
 
     def _on_status(self, msg) -> None:
         self.status = {kv.key: kv.value for kv in msg.values}
@@ -127,12 +181,15 @@ class GraphEpisodes:
     """Runs :class:`Job` lists on the graphs in ``namespaces`` (one episode per free graph at a time).
 
     controller: the controller node's name inside each namespace (``stance_controller``,
-    ``stance_pd_controller`` or your node's). timeout: wall s per service call and per episode
-    (the plant's own ``excitation_timeout`` ends a stuck episode before that). alive: called about
-    every 0.5 s while waiting; it raises when a graph is gone (``LocalGraphs.check``)."""
+    ``stance_pd_controller`` or your node's). timeout: wall s an episode may run (the plant's
+    own ``excitation_timeout`` ends a stuck episode before that). call_timeout: wall s for the
+    first try of a service call, doubled at each of at most ``retries`` re-sends (module
+    docstring, "Lost responses and retries"). alive: called about every 0.5 s while waiting; it
+    raises when a graph is gone (``LocalGraphs.check``)."""
 
     def __init__(self, namespaces: Sequence[str], controller: str = C.CONTROLLER_NODE,
-                 context=None, timeout: float = 600.0, alive: Callable[[], None] | None = None) -> None:
+                 context=None, timeout: float = 600.0, alive: Callable[[], None] | None = None,
+                 call_timeout: float = 2.0, retries: int = 4) -> None:
         import rclpy
 
         from stance_sim import ros_common as rc
@@ -142,6 +199,10 @@ class GraphEpisodes:
         self.namespaces = [C.check_namespace("namespace", ns) for ns in namespaces]
         if len(set(self.namespaces)) != len(self.namespaces):
             raise ValueError(f"namespaces: each graph needs its own, got {self.namespaces}")
+        if not (call_timeout > 0):
+            raise ValueError(f"call_timeout: must be > 0 s, got {call_timeout!r}")
+        if isinstance(retries, bool) or not isinstance(retries, int) or retries < 0:
+            raise ValueError(f"retries: must be an integer ≥ 0, got {retries!r}")
         self._own_context = context is None
         if context is None:
             rc.ensure_localhost_discovery()
@@ -152,9 +213,12 @@ class GraphEpisodes:
         self.ex = rc.make_executor(context, "single")
         self.ex.add_node(self.node)
         self.timeout = float(timeout)
+        self.call_timeout = float(call_timeout)
+        self.retries = retries
         self.alive = alive
         self.slots = [_Slot(self.node, ns, controller) for ns in self.namespaces]
         self.episodes = 0
+        self.resent = 0   # service requests re-sent after a try timed out
 
     def wait_ready(self, timeout: float = 120.0) -> None:
         """Wait until every graph's services are up (GraphBackendError naming the missing ones)."""
@@ -163,7 +227,8 @@ class GraphEpisodes:
             missing = [c.srv_name for s in self.slots for c in s.clients() if not c.service_is_ready()]
             if not missing:
                 # service_is_ready() sees the server's request reader; the server's matching of our
-                # response reader can lag (a response sent before it is lost): give it time
+                # response reader can lag, and a response sent before is lost. A lost response is
+                # re-sent (_poll); this pause only makes the first calls cheaper.
                 settle = time.monotonic() + 1.0
                 while time.monotonic() < settle:
                     self.ex.spin_once(timeout_sec=0.05)
@@ -174,10 +239,38 @@ class GraphEpisodes:
         raise GraphBackendError(f"services not available within {timeout:g} s: {missing[:4]}")
 
     # -- the per-slot state machine ----------------------------------------------------------------
+    def _try_timeout(self, tries: int) -> float:
+        """Wall s the ``tries``-th try of a call waits for its response."""
+        return self.call_timeout * 2.0 ** (tries - 1)
+
     def _call(self, slot: _Slot, client, request, stage: str) -> None:
-        slot.future = client.call_async(request)
+        slot.call = _Call(slot.server(client), client, request, 1, client.call_async(request),
+                          time.monotonic() + self._try_timeout(1))
         slot.stage = stage
         slot.since = time.monotonic()
+
+    def _poll(self, slot: _Slot):
+        """The response of the slot's call, or None while waiting. When a try times out the same
+        request is re-sent (only the newest try's response is taken); after the last one,
+        GraphBackendError names the node and the service."""
+        call = slot.call
+        if call.future.done():
+            return call.future.result()
+        now = time.monotonic()
+        if now < call.deadline:
+            return None
+        call.client.remove_pending_request(call.future)
+        if call.tries > self.retries:
+            waited = sum(self._try_timeout(i) for i in range(1, call.tries + 1))
+            raise GraphBackendError(
+                f"{call.node}: no response from {call.client.srv_name} ({slot.stage}) after "
+                f"{call.tries} {'try' if call.tries == 1 else 'tries'}, {waited:g} s wall; "
+                f"the node is up but does not answer")
+        call.tries += 1
+        self.resent += 1
+        call.future = call.client.call_async(call.request)
+        call.deadline = now + self._try_timeout(call.tries)
+        return None
 
     def _set(self, slot: _Slot, client, params: dict, stage: str) -> None:
         from rcl_interfaces.srv import SetParameters
@@ -185,33 +278,37 @@ class GraphEpisodes:
         req = SetParameters.Request(parameters=[_param_msg(k, v) for k, v in params.items()])
         self._call(slot, client, req, stage)
 
-    def _check_set(self, slot: _Slot, who: str, params: dict) -> None:
-        res = slot.future.result()
+    def _check_set(self, slot: _Slot, res, who: str, params: dict) -> None:
         bad = [(name, r.reason) for name, r in zip(params, res.results) if not r.successful]
         if len(res.results) != len(params) or bad:
             raise GraphBackendError(f"{slot.ns}: the {who} refused {bad[:3] or 'the parameters'}")
 
-    def _advance(self, slot: _Slot, jobs: list[Job]) -> None:
+    def _running(self, slot: _Slot) -> None:
+        slot.drop_call()
+        slot.stage, slot.since = "running", time.monotonic()
+
+    def _advance(self, slot: _Slot, jobs: list[Job], res) -> None:
         from std_srvs.srv import Trigger
 
         job = jobs[slot.job]
         if slot.stage == "plant":
-            self._check_set(slot, "plant", job.plant)
+            self._check_set(slot, res, "plant", job.plant)
             self._set(slot, slot.set_ctrl, job.controller, "controller")
         elif slot.stage == "controller":
-            self._check_set(slot, "controller", job.controller)
+            self._check_set(slot, res, "controller", job.controller)
             self._call(slot, slot.reset, Trigger.Request(), "reset")
         elif slot.stage == "reset":
-            res = slot.future.result()
             if not res.success:
                 raise GraphBackendError(f"{slot.ns}: reset refused: {res.message}")
             slot.episode = int(res.message.split()[1])     # "episode N ready (idle)"
             self._call(slot, slot.start, Trigger.Request(), "start")
         elif slot.stage == "start":
-            res = slot.future.result()
-            if not res.success:
+            if res.success:
+                self._running(slot)
+            elif slot.call.tries == 1 or time.monotonic() > slot.call.deadline:
                 raise GraphBackendError(f"{slot.ns}: start refused: {res.message}")
-            slot.stage, slot.future, slot.since = "running", None, time.monotonic()
+            # else a re-sent start was refused (the episode may have ended already): an earlier
+            # try was served when the status shows the episode; wait for it until this try's end
 
     def _finished(self, slot: _Slot) -> Outcome | None:
         st = slot.status
@@ -230,8 +327,23 @@ class GraphEpisodes:
             return self._run(list(jobs))
         except BaseException:
             for slot in self.slots:
-                slot.stage, slot.job, slot.future = "idle", None, None
+                slot.drop_call()
+                slot.stage, slot.job = "idle", None
             raise
+
+    def _step(self, slot: _Slot, jobs: list[Job]) -> None:
+        """Move one busy slot on: check the episode, or poll (and maybe re-send) its call."""
+        if slot.stage == "running":
+            if time.monotonic() - slot.since > self.timeout:
+                raise GraphBackendError(f"{slot.plant_node}: episode {slot.episode} did not end "
+                                        f"within {self.timeout:g} s (wall)")
+            return
+        if slot.stage == "start" and slot.started():
+            self._running(slot)    # served, whether or not its response arrives
+            return
+        res = self._poll(slot)
+        if res is not None:
+            self._advance(slot, jobs, res)
 
     def _run(self, jobs: list[Job]) -> list[Outcome]:
         last_check = time.monotonic()
@@ -239,21 +351,19 @@ class GraphEpisodes:
         todo = list(range(len(jobs)))
         while any(o is None for o in out):
             for slot in self.slots:
-                if slot.stage == "idle" and todo:
-                    slot.job = todo.pop(0)
-                    self._set(slot, slot.set_plant, jobs[slot.job].plant, "plant")
-                elif slot.stage == "running":
+                if slot.stage == "idle":
+                    if todo:
+                        slot.job = todo.pop(0)
+                        self._set(slot, slot.set_plant, jobs[slot.job].plant, "plant")
+                    continue
+                if slot.stage == "running":
                     o = self._finished(slot)
                     if o is not None:
                         out[slot.job] = o
                         self.episodes += 1
                         slot.stage, slot.job = "idle", None
                         continue
-                elif slot.future is not None and slot.future.done():
-                    self._advance(slot, jobs)
-                if slot.stage != "idle" and time.monotonic() - slot.since > self.timeout:
-                    raise GraphBackendError(f"{slot.ns}: no answer in stage '{slot.stage}' within "
-                                            f"{self.timeout:g} s")
+                self._step(slot, jobs)
             self.ex.spin_once(timeout_sec=0.01)
             if self.alive is not None and time.monotonic() - last_check > 0.5:
                 last_check = time.monotonic()
@@ -300,6 +410,9 @@ def neural_jobs(header: np.ndarray, rows: np.ndarray, model) -> list[Job]:
         raise ValueError("graph backend: muscle strength and noise are not set on the graphs by this backend; "
                          "run them in direct mode or on the episode workers")
     f = unpack_episode_rows(rows)
+    if "channel_gains" in f and np.any(f["channel_gains"] != 0):
+        raise ValueError("graph backend: vestibular/visual channel gains are not set on the graphs by this backend; "
+                         "run them in direct mode or on the episode workers")
     pair_first = np.array([int(np.flatnonzero(model.pair_index == p)[0]) for p in range(len(model.pair_names))])
     gi = group_indices(model.groups)
     group_first = np.array([int(np.flatnonzero(gi == g)[0]) for g in range(len(GAIN_NAMES) // 2)])
@@ -354,14 +467,16 @@ class GraphBackend:
 
     def __init__(self, namespaces: Sequence[str], model=None, controller: str = C.CONTROLLER_NODE,
                  context=None, timeout: float = 600.0, ready_timeout: float = 120.0,
-                 alive: Callable[[], None] | None = None) -> None:
+                 alive: Callable[[], None] | None = None, call_timeout: float = 2.0,
+                 retries: int = 4) -> None:
         if model is None:
             from stance_sim.model import load_model
 
             model = load_model()
         self.model = model
         self.last_outcomes: list[Outcome] = []
-        self.episodes = GraphEpisodes(namespaces, controller, context, timeout, alive)
+        self.episodes = GraphEpisodes(namespaces, controller, context, timeout, alive,
+                                      call_timeout, retries)
         self.episodes.wait_ready(ready_timeout)
 
     def run(self, kernel: str, header: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, list[str]]:
