@@ -4,13 +4,14 @@
 # previous level's 120-s stander (the first from the proprioceptive stander opt_joint_l1p2_seed1,
 # Σc² 1.20), with the budget of the proprioceptive continuation (5 s × 15 + 20 s × 30 generations,
 # λ = 20, seed 1). Resumable: rerun the same command (every stage is checkpointed in runs/ms).
-# Usage: bench/campaign_multisensory.sh [LEVEL ...]   (default 1.2 1.0 0.8 0.6)
+# Usage: bench/campaign_multisensory.sh [LEVEL ...]   (default 1.0 0.8 0.6: the proprioceptive
+# continuation stood 120 s at 1.2 and at no level below)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=.venv/bin/python
 OUT=${OUT:-runs/ms}
 SEED=${SEED_PRESET:-models/presets/opt_joint_l1p2_seed1.yaml}
-LEVELS=("${@:-1.2 1.0 0.8 0.6}")
+LEVELS=("${@:-1.0 0.8 0.6}")
 mkdir -p "$OUT/presets"
 for S in ${LEVELS[@]}; do
   L="ms$(echo "$S" | tr . p)"
