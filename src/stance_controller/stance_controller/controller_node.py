@@ -28,10 +28,12 @@ import numpy as np
 
 from stance_sim import contract as C
 from stance_sim import ros_common as rc
+from stance_sim.cdr import JointStateTemplate
 
 from rclpy.clock import Clock, ClockType  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.serialization import deserialize_message  # noqa: E402
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 
@@ -158,12 +160,17 @@ class ControllerNode(Node):
         self._core = None
         self._last_k: int | None = None
         self._per_ns = rc.period_ns(self.config.control_period)
-        self._outbox: list[JointState] = []
-        self._msg = JointState(name=self.muscle_names)
+        self._outbox: list[bytes] = []
+        # CDR templates (stance_sim.cdr): excitations go out as bytes, the plant's muscle states
+        # are read in place (any other layout is deserialised)
+        n = len(self.muscle_names)
+        self._t_excitation = JointStateTemplate(self.muscle_names, (n, 0, 0))
+        self._t_sensing = JointStateTemplate(self.muscle_names, (n, n, n))
         self.gaps = 0
         self.episodes = 0
         self._pub = self.create_publisher(JointState, rc.TOPIC_EXCITATION, rc.QOS_STREAM)
-        self.create_subscription(JointState, rc.TOPIC_MUSCLE_STATES, self._on_sensing, rc.QOS_STREAM)
+        self.create_subscription(JointState, rc.TOPIC_MUSCLE_STATES, self._on_sensing, rc.QOS_STREAM,
+                                 raw=True)
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(0.01, self._flush, clock=self._steady)
 
@@ -233,13 +240,17 @@ class ControllerNode(Node):
         for k in range(self.config.n_delay):
             self._send(k, u0)
 
-    def _on_sensing(self, msg: JointState) -> None:
-        k = rc.tick_of(msg.header.stamp, self._per_ns)
-        if k is None:
+    def _on_sensing(self, data: bytes) -> None:
+        got = self._t_sensing.unpack(data)   # the plant's layout, read in place
+        msg = deserialize_message(data, JointState) if got is None else None
+        k, rem = divmod(got[0] if got is not None else rc.stamp_ns(msg.header.stamp), self._per_ns)
+        if rem:
             self.get_logger().error("muscle state stamp off the tick grid; ignored")
             return
         try:
-            if msg.name == self.muscle_names:  # the plant's order: no re-ordering needed
+            if got is not None:
+                L, Ld = got[1][0], got[1][1]
+            elif msg.name == self.muscle_names:  # the plant's order: no re-ordering needed
                 L, Ld = rc.as_numpy(msg.position), rc.as_numpy(msg.velocity)
                 if L.size != len(self.muscle_names) or Ld.size != L.size:
                     raise ValueError("muscle_states: position/velocity lengths differ from name")
@@ -273,15 +284,12 @@ class ControllerNode(Node):
         return idx
 
     def _send(self, k: int, u: np.ndarray) -> None:
+        data = self._t_excitation.pack(k * self._per_ns, u)   # the JointState's CDR bytes
         if self._outbox or self._pub.get_subscription_count() == 0:
-            msg = JointState()  # not matched yet: keep order, flush from the timer
-            rc.fill_joint_state(msg, k * self._per_ns, self.muscle_names, u)
-            if len(self._outbox) < 100_000:
-                self._outbox.append(msg)
+            if len(self._outbox) < 100_000:   # not matched yet: keep order, flush from the timer
+                self._outbox.append(data)
             return
-        msg = self._msg  # reused: names set once, publish copies it out
-        rc.fill_joint_state(msg, k * self._per_ns, None, u)
-        self._pub.publish(msg)
+        self._pub.publish(data)
 
     def _flush(self) -> None:
         if self._outbox and self._pub.get_subscription_count() > 0:

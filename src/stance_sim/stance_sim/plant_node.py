@@ -36,6 +36,7 @@ import numpy as np
 
 from stance_sim import contract as C
 from stance_sim import ros_common as rc
+from stance_sim.cdr import JointStateTemplate, StampedTemplate
 from stance_sim.errors import StanceError
 from stance_sim.kernels import stability_increment
 from stance_sim.timing import window_ticks
@@ -44,6 +45,7 @@ from rclpy.clock import ClockType  # noqa: E402
 from rclpy.clock import Clock  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.serialization import deserialize_message  # noqa: E402
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult  # noqa: E402
 from rclpy.time import Time  # noqa: E402
 
@@ -116,7 +118,8 @@ class PlantNode(Node):
         self._pub_status = self.create_publisher(DiagnosticStatus, rc.TOPIC_STATUS, rc.QOS_STATUS)
         self._pub_markers = self.create_publisher(MarkerArray, rc.TOPIC_MARKERS, rc.QOS_MARKERS)
         self._markers = None  # MarkerBuilder, made at the first subscribed display frame
-        self.create_subscription(JointState, rc.TOPIC_EXCITATION, self._on_excitation, rc.QOS_STREAM)
+        self.create_subscription(JointState, rc.TOPIC_EXCITATION, self._on_excitation, rc.QOS_STREAM,
+                                 raw=True)   # serialized bytes, read through a template
         self.create_subscription(Float64MultiArray, C.TOPIC_PUSH, self._on_push, rc.qos_profile(C.QOS_PERTURBATION))
         self.create_subscription(Float64MultiArray, C.TOPIC_GROUND_SHIFT, self._on_ground_shift,
                                  rc.qos_profile(C.QOS_PERTURBATION))
@@ -309,18 +312,18 @@ class PlantNode(Node):
         self._make_messages()
 
     def _make_messages(self) -> None:
-        """Pre-built messages (names set once; only stamps and data change per tick)."""
-        self._m_muscle = JointState(name=self.muscle_names)
-        self._m_fiber = JointState(name=self.muscle_names)
-        self._m_act = JointState(name=self.muscle_names)
-        self._m_joint = JointState(name=self.joint_names)
-        self._m_com = PointStamped()
-        self._m_comv = Vector3Stamped()
-        self._m_cop = PointStamped()
-        self._m_grf = (WrenchStamped(), WrenchStamped())
-        for m in (self._m_com, self._m_comv, self._m_cop) + self._m_grf:
-            m.header.frame_id = rc.WORLD_FRAME
-        self._m_clock = ClockMsg()
+        """Per-topic CDR templates (``stance_sim.cdr``: names and frame set once; each tick writes
+        only the stamp and the values), and the one for the excitations this model accepts fast."""
+        n, nj = len(self.muscle_names), len(self.joint_names)
+        self._t_muscle = JointStateTemplate(self.muscle_names, (n, n, n))
+        self._b_muscle = self._t_muscle.pack(0)   # the last muscle state sent (s_0 is repeated)
+        self._t_fiber = JointStateTemplate(self.muscle_names, (n, n, 0))
+        self._t_act = JointStateTemplate(self.muscle_names, (n, n, 0))
+        self._t_joint = JointStateTemplate(self.joint_names, (nj, nj, 0))
+        self._t_point = StampedTemplate(3, rc.WORLD_FRAME)    # PointStamped (CoM, CoP), Vector3Stamped
+        self._t_wrench = StampedTemplate(6, rc.WORLD_FRAME)   # WrenchStamped: force, torque
+        self._t_clock = StampedTemplate(0, frame_id=None)     # rosgraph_msgs/Clock
+        self._t_excitation = JointStateTemplate(self.muscle_names, (n, 0, 0))
 
     def _initial_state(self) -> tuple[np.ndarray, np.ndarray]:
         s = self._settings
@@ -423,14 +426,21 @@ class PlantNode(Node):
                 self._publish_status()
 
     # ------------------------------------------------------------------ callbacks
-    def _on_excitation(self, msg: JointState) -> None:
-        k = rc.tick_of(msg.header.stamp, self._per_ns)
-        if k is None:
-            self._complain(f"excitation stamped {rc.stamp_ns(msg.header.stamp)} ns is not on the "
+    def _on_excitation(self, data: bytes) -> None:
+        """stance/excitation, received serialized: the common layout (the model's names in order,
+        positions only) is read in place through its template; any other is deserialised."""
+        got = self._t_excitation.unpack(data)
+        msg = deserialize_message(data, JointState) if got is None else None
+        ns = got[0] if got is not None else rc.stamp_ns(msg.header.stamp)
+        k, rem = divmod(ns, self._per_ns)
+        if rem:
+            self._complain(f"excitation stamped {ns} ns is not on the "
                            f"{self._per_ns} ns tick grid; ignored")
             return
         try:  # validate every message, so a broken controller is reported at once
-            if msg.name == self.muscle_names and len(msg.position) == len(self.muscle_names):
+            if got is not None:
+                u = got[1][0]  # the model's order: the common case
+            elif msg.name == self.muscle_names and len(msg.position) == len(self.muscle_names):
                 u = rc.as_numpy(msg.position)  # the model's order: the common case
             else:
                 u = rc.reorder_by_name(msg.name, rc.as_numpy(msg.position), self._muscle_index,
@@ -520,7 +530,7 @@ class PlantNode(Node):
             # the plant's reader missed its first excitations). Repeat s_0 until tick 0 is served;
             # a controller answers each s_0 with the same pre-filled excitations.
             self._last_s0 = time.monotonic()
-            self._pub_muscle.publish(self._m_muscle)
+            self._pub_muscle.publish(self._b_muscle)
         if (self.state == RUNNING and self._wait_since is not None
                 and time.monotonic() - self._wait_since > self._settings["excitation_timeout"]):
             self.get_logger().error(
@@ -573,42 +583,25 @@ class PlantNode(Node):
             self._sim_clock.set_ros_time_override(Time(nanoseconds=ns, clock_type=ClockType.ROS_TIME))
         if k % 50 == 0:   # /clock only while someone listens (asking rcl costs ~18 µs: every 50 ticks)
             self._clock_listened = self._pub_clock.get_subscription_count() > 0
+        # messages go out as CDR bytes from the templates of _make_messages (same messages)
         if self._clock_listened:
-            rc.set_stamp(self._m_clock.clock, ns)
-            self._pub_clock.publish(self._m_clock)
-        m = self._m_muscle
-        rc.fill_joint_state(m, ns, None, s.mt_length[0], s.mt_velocity[0], s.tendon_force[0])
-        self._pub_muscle.publish(m)
+            self._pub_clock.publish(self._t_clock.pack(ns))
+        self._b_muscle = self._t_muscle.pack(ns, s.mt_length[0], s.mt_velocity[0], s.tendon_force[0])
+        self._pub_muscle.publish(self._b_muscle)
         if self._marker_every and k % self._marker_every == 0:
             self._publish_markers(s, ns)
         if k % self._settings["display_decimation"]:
             return
-        m = self._m_fiber
-        rc.fill_joint_state(m, ns, None, s.fiber_length[0], s.fiber_velocity[0])
-        self._pub_fiber.publish(m)
-        m = self._m_act
-        rc.fill_joint_state(m, ns, None, s.activation[0], s.excitation[0])
-        self._pub_act.publish(m)
-        m = self._m_joint
-        rc.fill_joint_state(m, ns, None, np.concatenate([s.q[0], s.pelvis[0]]),
-                            np.concatenate([s.qdot[0], s.pelvis_vel[0]]))
-        self._pub_joint.publish(m)
-        for msg, vec, pub in ((self._m_com, s.com[0], self._pub_com),
-                              (self._m_cop, s.cop[0], self._pub_cop)):
-            rc.set_stamp(msg.header.stamp, ns)
-            msg.point.x, msg.point.y, msg.point.z = (float(x) for x in vec)
-            pub.publish(msg)
-        m = self._m_comv
-        rc.set_stamp(m.header.stamp, ns)
-        m.vector.x, m.vector.y, m.vector.z = (float(x) for x in s.com_vel[0])
-        self._pub_comv.publish(m)
-        for foot in (0, 1):
-            m = self._m_grf[foot]
-            rc.set_stamp(m.header.stamp, ns)
-            w = s.grf[0, foot]
-            m.wrench.force.x, m.wrench.force.y, m.wrench.force.z = (float(x) for x in w[:3])
-            m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z = (float(x) for x in w[3:])
-            self._pub_grf[foot].publish(m)
+        self._pub_fiber.publish(self._t_fiber.pack(ns, s.fiber_length[0], s.fiber_velocity[0]))
+        self._pub_act.publish(self._t_act.pack(ns, s.activation[0], s.excitation[0]))
+        self._pub_joint.publish(self._t_joint.pack(ns, np.concatenate([s.q[0], s.pelvis[0]]),
+                                                   np.concatenate([s.qdot[0], s.pelvis_vel[0]])))
+        point = self._t_point   # PointStamped and Vector3Stamped share one layout
+        self._pub_com.publish(point.pack(ns, s.com[0]))
+        self._pub_cop.publish(point.pack(ns, s.cop[0]))
+        self._pub_comv.publish(point.pack(ns, s.com_vel[0]))
+        for foot in (0, 1):   # WrenchStamped: force x y z, torque x y z
+            self._pub_grf[foot].publish(self._t_wrench.pack(ns, s.grf[0, foot]))
 
     def _publish_markers(self, s, ns: int) -> None:
         """The RViz MarkerArray of this tick, built only while someone subscribes."""
