@@ -1,6 +1,7 @@
 """Direct-mode episode throughput against bare MuJoCo stepping, measured side by side.
 
 Usage: .venv/bin/python bench/bench_fast_plant.py [--quick] [--sizes 1 20 100 441] [--threads 1 2]
+       [--repeats N] [--parts] [--no-generation]
 
 For each batch size B and thread count, in one run and interleaved (bare, episode, bare, …):
   * bare (compiled): ``mj_step`` (as ``mj_step1`` + ``mj_step2``, which is the same computation)
@@ -12,6 +13,10 @@ For each batch size B and thread count, in one run and interleaved (bare, episod
     construction, reset, muscle equilibrium) included in its wall time.
 Throughput is simulated seconds per wall second summed over the B simulations; the ratio column
 divides the episode's by the faster bare figure measured in the same run (best of ``--repeats``).
+Then (``--parts``) the cost of each stage of the plant's per-step loop, timed alone at a standing
+state of the preset's episode (1 s in; thread CPU time, best of ``--repeats``): MuJoCo's
+``mj_step2`` + ``mj_step1``, activation, fibre solve, contact, limit torques, force writes,
+divergence check, MT-length gather and fibre-state shift, the tick's scratch allocation.
 Then one gain-design generation: 20 × 5 s under the paper's loop (τ_fb = τ_trans = 40 ms, plus the
 20/40 ms activation dynamics: ≈ 120 ms), the preset's gains × U(0.95, 1.05) per gain (seed 2016,
 so that all 20 stand the whole 5 s), heel/toe events on; and the same with U(0.8, 1.2) (some fall
@@ -37,7 +42,7 @@ sys.path.insert(0, str(REPO / "bench"))
 
 from bench_episode import preset_spec  # noqa: E402
 from stance_controller.episode import EpisodeConfig, run_episodes  # noqa: E402
-from stance_sim import mjc  # noqa: E402
+from stance_sim import kernels, mjc, tick  # noqa: E402
 from stance_sim.kernels import jit  # noqa: E402
 from stance_sim.model import load_model  # noqa: E402
 
@@ -134,12 +139,123 @@ def generation(model, duration: float, nthread: int, spread: float) -> dict:
             "reasons": sorted({x for x in r.fail_reason if x})}
 
 
+def _standing_plant(model):
+    """A one-simulation plant 1 s into the preset's episode (standing), and its layout."""
+    from stance_sim.plant import Plant
+    from stance_controller import episode_kernel
+
+    spec, _ = preset_spec(model, 1)
+    spec = spec.normalised(len(model.muscle_names))
+    plant = Plant(model, 1, nthread=1)
+    plant.reset(spec.initial_posture, spec.initial_activation)
+    L0 = plant.mt_lengths_at(spec.objective_posture)
+    episode_kernel.run_rows(plant, spec.u_ff, spec.kp, spec.kd, L0, 0.0, 40, 40, 1000, (1, 0))
+    return plant
+
+
+@jit
+def _time_part(part, n, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, steps, push, ground):
+    """Run stage ``part`` of the per-step loop n times on simulation 0 (results to scratch or to
+    the state it rewrites with the same values; part 0 steps MuJoCo on its own MjData)."""
+    (tendon_ids, act_ids, cm, tab, par, idim, fpar, site_ids, body_ids, root_ids, radii, kstiff, cpar,
+     foot_idx, foot_bodies, lim_q, lim_v, lim_par, fail_spheres, body_mass, body_root, qv_adr) = layout
+    views = tick._views(addr, idim)
+    qpos, qvel, ctrl, xfrc, qfrc, ten_length = views[0], views[1], views[2], views[3], views[4], views[5]
+    M = act.shape[1]
+    out = np.empty(M)
+    x = np.empty(M)
+    f = np.empty(M)
+    v = np.empty(M)
+    L = np.empty(M)
+    for j in range(M):
+        L[j] = ten_length[tendon_ids[j]]
+    g6 = np.empty(6)
+    mw, miw = kernels.muscle_workspace(cm)
+    aw, aiw = kernels.activation_workspace(M)
+    acc = 0.0
+    for _ in range(n):
+        if part == 0:
+            mjc.mj_step2(m_ptr, d_ptr)
+            mjc.mj_step1(m_ptr, d_ptr)
+        elif part == 1:
+            kernels.activation_row_ws(act[0], exc[0], fpar[0], fpar[4], fpar[5], fpar[3], out, aw, aiw)
+        elif part == 2:
+            acc += kernels.muscle_row_compliant_ws(L, act[0], fib[0, 0], fib[0, 1], cm, tab, par, fpar[1],
+                                                   1.0 / fpar[0], fpar[3], fpar[2], idim[8], idim[9], x, f, v,
+                                                   mw, miw)
+        elif part == 3:
+            tick.contact_update(0, layout, views, sph, wr, steps, ground, g6)
+        elif part == 4:
+            kernels.limit_torques_row(qpos, qvel, lim_q, lim_v, lim_par, qfrc)
+        elif part == 5:
+            for j in range(M):
+                ctrl[act_ids[j]] = -ft[0, j]
+            for i in range(idim[3] * 6):
+                xfrc[i] = 0.0
+            for fb in range(foot_bodies.shape[0]):
+                for c in range(6):
+                    xfrc[6 * foot_bodies[fb] + c] = wr[0, fb, c]
+        elif part == 6:
+            acc += kernels.row_diverged(qpos, qvel, ft[0], fpar[6])
+        elif part == 7:
+            for j in range(M):
+                L[j] = ten_length[tendon_ids[j]]
+                out[j] = views[6][tendon_ids[j]]
+            for j in range(M):
+                x[j] = fib[0, 0, j]
+                f[j] = fib[0, 1, j]
+                v[j] = fib[0, 2, j]
+            for j in range(M):
+                fib[0, 1, j] = f[j]
+                fib[0, 0, j] = x[j]
+                fib[0, 2, j] = v[j]
+        elif part == 8:   # per tick, so half of it per physics step (two steps per tick)
+            if _ % 2 == 0:
+                s = np.empty(4 * M + 6)
+                w1, i1 = kernels.muscle_workspace(cm)
+                w2, i2 = kernels.activation_workspace(M)
+                acc += s[0] + w1[0] + w2[0]
+    return acc
+
+
+PARTS = ("MuJoCo mj_step2 + mj_step1", "activation", "fibre solve (compliant)", "contact",
+         "limit torques", "force writes (ctrl, xfrc)", "divergence check", "MT-length gather + fibre shift",
+         "tick scratch allocation (per step)")
+
+
+def part_costs(model, repeats: int, n: int = 20000) -> dict[str, float]:
+    """ns per physics step of each stage of the plant's step loop at a standing state."""
+    plant = _standing_plant(model)
+    layout = plant.layout_cached
+    state = plant.state_arrays()
+    act, exc, fib, ft, sph, wr, status, steps = state
+    d = mujoco.MjData(plant.mj_model)
+    src = plant.data[0]
+    for f in ("qpos", "qvel", "ctrl", "xfrc_applied", "qfrc_applied", "qacc_warmstart"):
+        getattr(d, f)[:] = getattr(src, f)
+    mujoco.mj_step1(plant.mj_model, d)
+    out = {}
+    for k, name in enumerate(PARTS):
+        reps = []
+        nk = n // 5 if k == 0 else n
+        for _ in range(repeats + 1):   # the first call compiles / warms up
+            t0 = time.thread_time()
+            _time_part(k, nk, plant._mptr, d._address, plant._addrs[0], layout, act, exc, fib, ft, sph, wr, steps,
+                       plant.push, plant.ground)
+            reps.append((time.thread_time() - t0) / nk * 1e9)
+        out[name] = min(reps[1:])
+    plant.close()
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="shorter episodes (a smoke run)")
     ap.add_argument("--sizes", type=int, nargs="+", default=[1, 20, 100, 441])
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--repeats", type=int, default=2)
+    ap.add_argument("--parts", action="store_true", help="also time each stage of the per-step loop")
+    ap.add_argument("--no-generation", action="store_true", help="skip the gain-design generations")
     a = ap.parse_args(argv)
     durations = {1: 4.0, 20: 2.0, 100: 1.0, 441: 0.5}
     scale = 0.25 if a.quick else 1.0
@@ -170,9 +286,17 @@ def main(argv=None) -> int:
     b1 = [bare_compiled(model, 1, 1, 2.0 * scale) for _ in range(a.repeats)]
     print(f"bare MuJoCo, 1 thread: from the standing episode state (forces held) {max(st):.2f} sim-s/s, "
           f"from the posture with zero controls {max(b1):.2f} sim-s/s (ratio {max(st) / max(b1):.3f})")
+    if a.parts:
+        costs = part_costs(model, max(a.repeats, 3))
+        mj = costs[PARTS[0]]
+        rest = sum(v for k, v in costs.items() if k != PARTS[0])
+        print("per physics step, one simulation at a standing state (thread CPU time, ns):")
+        for k, v in costs.items():
+            print(f"  {k:<40} {v:>9.1f}")
+        print(f"  {'sum of the plant stages (not MuJoCo)':<40} {rest:>9.1f}   ({rest / mj:.3f} of MuJoCo's)")
     nt = max(a.threads)
     gen_dur = 5.0 * (0.2 if a.quick else 1.0)
-    for spread in (0.05, 0.2):
+    for spread in (() if a.no_generation else (0.05, 0.2)):
         g = generation(model, gen_dur, nt, spread)
         print(f"generation 20 × {gen_dur:g} s, 40 + 40 ms delays, gains ×U({1 - spread:g}, {1 + spread:g}) (seed 2016), "
               f"{nt} threads: "

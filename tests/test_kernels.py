@@ -227,6 +227,47 @@ def test_activation_kernel_matches_numpy():
     assert np.ndim(activation_step(0.2, 0.5, 5e-4)) == 0
 
 
+def _libm_is_glibc_fma() -> bool:
+    import platform
+    try:
+        flags = open("/proc/cpuinfo").read().split()
+    except OSError:
+        return False
+    return platform.machine() == "x86_64" and platform.libc_ver()[0] == "glibc" and "fma" in flags
+
+
+@needs_numba
+def test_activation_kernel_exp_is_libm_exp():
+    """The activation kernel's vectorisable exp against libm's (math.exp): bit for bit on glibc
+    x86-64 with FMA (the same algorithm and roundings), within an ulp elsewhere; and the kernel
+    against its scalar libm form (_act1) entry by entry."""
+    import math
+    rng = np.random.default_rng(5)
+    x = np.concatenate([rng.uniform(-0.06, -0.002, 100_000), rng.uniform(-2.0, 2.0, 50_000),
+                        rng.uniform(-745.0, 710.0, 20_000),
+                        [0.0, -0.0, 2.0 ** -60, -(2.0 ** -54), 511.9, 512.0, -512.0, 709.8, -745.2,
+                         np.inf, -np.inf, np.nan]])
+    got = np.empty_like(x)
+    kernels.exp_row(x, got)
+    ref = np.array([math.exp(v) if v < 709.8 else np.inf for v in x])
+    ref[np.isnan(x)] = np.nan
+    assert np.array_equal(np.isnan(got), np.isnan(ref))
+    ok = ~np.isnan(ref)
+    ulp = np.abs(got[ok].view(np.int64) - ref[ok].view(np.int64))
+    assert ulp.max() <= (0 if _libm_is_glibc_fma() else 1), ulp.max()
+    a = rng.uniform(-0.1, 1.1, (20, 70))
+    u = rng.uniform(-0.1, 1.1, (20, 70))
+    out = np.empty_like(a)
+    for b in range(20):
+        kernels.activation_row(a[b], u[b], 5e-4, 0.02, 0.04, 0.01, out[b])
+    scalar = np.array([[kernels._act1(a[b, j], u[b, j], 5e-4, 0.02, 0.04, 0.01) for j in range(70)]
+                       for b in range(20)])
+    if _libm_is_glibc_fma():
+        assert np.array_equal(out, scalar)
+    else:
+        np.testing.assert_allclose(out, scalar, rtol=1e-15, atol=0)
+
+
 @needs_numba
 def test_limit_torque_kernel_matches_numpy():
     card = {f"lim{i}": {"coordinate": f"c{i}", "enabled": True, "upper_limit": 0.1 * i, "lower_limit": -0.2,

@@ -6,7 +6,11 @@ inside compiled code, and any split of the simulations over threads gives the sa
 kernel repeats, entry by entry and in the same operation order, the arithmetic of the numpy
 reference (:mod:`stance_sim.muscles`, :mod:`stance_sim.activation`, :mod:`stance_sim.contact`,
 :mod:`stance_sim.limits`); compiled with ``fastmath=False`` (IEEE semantics, no reassociation, no
-fused multiply–add) the two agree to round-off (a libm ``exp``/``atan2`` may differ by an ulp).
+contraction into fused multiply–adds) the two agree to round-off (a libm ``exp``/``atan2`` may
+differ from numpy's by an ulp). The muscle and activation steps run as structure-of-arrays
+passes over the entries, so that LLVM compiles their arithmetic to SIMD code; each entry still
+sees exactly the scalar operations (the only explicit fused multiply–adds are those of the exp
+that libm itself computes, see :func:`_exp_reduce`).
 Differences to the numpy code, both outside the model's range: a curve argument more than 2^63
 table intervals above the domain uses the last interval (numpy's integer cast wraps to interval
 0), and a non-finite sphere force of one foot does not leak into the other foot's wrench.
@@ -22,7 +26,8 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["NUMBA_AVAILABLE", "jit", "curve_pack", "muscle_tables", "MUSCLE_CONST_ROWS",
-           "muscle_row_compliant", "muscle_row_rigid", "muscle_equilibrium_row", "activation_row",
+           "muscle_row_compliant", "muscle_row_compliant_ws", "muscle_workspace", "muscle_row_rigid",
+           "muscle_equilibrium_row", "activation_row", "activation_row_ws", "activation_workspace", "exp_row",
            "contact_row", "limit_torques_row", "row_diverged", "stability_increment"]
 
 try:  # numba is optional: without it every caller runs the numpy reference
@@ -36,6 +41,43 @@ except Exception:  # pragma: no cover - depends on the environment
 
     def jit(fn):  # the kernels stay importable (as slow pure Python) but are not selected
         return fn
+
+if NUMBA_AVAILABLE:
+    from llvmlite import ir as _ir
+    from numba import types as _types
+    from numba.extending import intrinsic as _intrinsic
+
+    @_intrinsic
+    def _fma(typingctx, x, y, z):
+        """x·y + z rounded once (llvm.fma; an FMA instruction where the CPU has one)."""
+        def codegen(context, builder, signature, args):
+            d = _ir.DoubleType()
+            fn = builder.module.declare_intrinsic("llvm.fma", [d], _ir.FunctionType(d, [d, d, d]))
+            return builder.call(fn, args)
+        return _types.float64(_types.float64, _types.float64, _types.float64), codegen
+
+    @_intrinsic
+    def _bits(typingctx, x):
+        """The IEEE bits of a float64 as an int64."""
+        def codegen(context, builder, signature, args):
+            return builder.bitcast(args[0], _ir.IntType(64))
+        return _types.int64(_types.float64), codegen
+
+    @_intrinsic
+    def _from_bits(typingctx, i):
+        """The float64 with the IEEE bits of an int64."""
+        def codegen(context, builder, signature, args):
+            return builder.bitcast(args[0], _ir.DoubleType())
+        return _types.float64(_types.int64), codegen
+else:  # pragma: no cover - only the numpy reference runs without numba
+    def _fma(x, y, z):
+        return x * y + z
+
+    def _bits(x):
+        return int(np.float64(x).view(np.int64))
+
+    def _from_bits(i):
+        return float(np.int64(i).view(np.float64))
 
 
 def curve_pack(table) -> tuple[np.ndarray, np.ndarray]:
@@ -193,6 +235,169 @@ def _tendon_force(tab, par, cm, j, x, L):
     return _fmax(ft, 0.0) * cm[0, j]
 
 
+# The compliant fibre step as structure-of-arrays passes over blocks of muscles: the passes
+# without table lookups (square roots, divisions, clipping) compile to SIMD code, the lookups run
+# as a scalar pass between them. Every entry sees exactly the operations of :func:`_residual`.
+# A block's per-entry values live in one workspace with a compile-time row stride, so LLVM knows
+# the rows are disjoint and vectorises the passes without runtime alias checks.
+_BLOCK = 128
+(_W_X, _W_L, _W_AC, _W_XP, _W_LO, _W_HI, _W_INV_LO, _W_INV_LS, _W_H2, _W_KV, _W_S, _W_COS, _W_VHAT,
+ _W_TT, _W_TL, _W_TPE, _W_TV, _W_FT, _W_DFT, _W_FL, _W_DFL, _W_FPE, _W_DFPE, _W_FV, _W_DFV, _W_G,
+ _W_ROWS) = range(27)
+
+
+@jit
+def muscle_workspace(cm):
+    """Scratch of :func:`muscle_row_compliant_ws` for the M = cm.shape[1] muscles: (w, iw) with
+    the per-muscle constants filled in. One workspace per simulation step loop (not shared
+    between threads); it can be reused for any number of steps."""
+    M = cm.shape[1]
+    B = _BLOCK
+    nblk = (M + B - 1) // B
+    w = np.empty(nblk * _W_ROWS * B)
+    iw = np.empty(nblk * 4 * B, dtype=np.uint64)   # unsigned: no negative-index wraparound
+    for m in range(M):
+        o = (m // B) * _W_ROWS * B + m % B
+        w[o + _W_LO * B] = cm[5, m]
+        w[o + _W_INV_LO * B] = cm[1, m]
+        w[o + _W_INV_LS * B] = cm[2, m]
+        w[o + _W_H2 * B] = cm[3, m]
+        w[o + _W_KV * B] = cm[6, m]
+    return w, iw
+
+
+@jit
+def _position(x0, inv_hx, i_max, x):
+    """_locate with the table parameters as scalars, branch-free (selects)."""
+    s = (x - x0) * inv_hx
+    c = s if s < i_max else i_max
+    c = c if s >= 0.0 else 0.0   # NaN lands here too; the NaN then propagates through t
+    i = int(c)
+    return i, s - i
+
+
+@jit
+def _pass_arguments(w, iw, par, n):
+    """Per entry of a block (w, iw: its workspace views): s = sqrt(x² − h²), cos α, v̂ and the four table positions."""
+    B = _BLOCK
+    t0, t1, t2 = par[_T, 0], par[_T, 1], par[_T, 2]
+    p0, p1, p2 = par[_PE, 0], par[_PE, 1], par[_PE, 2]
+    l0, l1, l2 = par[_L, 0], par[_L, 1], par[_L, 2]
+    v0, v1, v2 = par[_V, 0], par[_V, 1], par[_V, 2]
+    for j in range(n):
+        x = w[_W_X * B + j]
+        lm = x * w[_W_INV_LO * B + j]
+        s = np.sqrt(x * x - w[_W_H2 * B + j])
+        w[_W_S * B + j] = s
+        w[_W_COS * B + j] = s / x
+        vhat = (x - w[_W_XP * B + j]) * w[_W_KV * B + j]
+        w[_W_VHAT * B + j] = vhat
+        i, t = _position(t0, t1, t2, (w[_W_L * B + j] - s) * w[_W_INV_LS * B + j])
+        iw[_T * B + j] = i
+        w[_W_TT * B + j] = t
+        i, t = _position(l0, l1, l2, lm)
+        iw[_L * B + j] = i
+        w[_W_TL * B + j] = t
+        i, t = _position(p0, p1, p2, lm)
+        iw[_PE * B + j] = i
+        w[_W_TPE * B + j] = t
+        i, t = _position(v0, v1, v2, vhat)
+        iw[_V * B + j] = i
+        w[_W_TV * B + j] = t
+
+
+@jit
+def _pass_tables(w, iw, tab, n, slopes):
+    """Per entry of a block (w, iw: its workspace views): value (and slope when ``slopes``) of the four curves at their positions."""
+    B = _BLOCK
+    for k in range(4):
+        tw = (_W_TT, _W_TPE, _W_TL, _W_TV)[k]   # table order _T, _PE, _L, _V
+        vw = (_W_FT, _W_FPE, _W_FL, _W_FV)[k]
+        for j in range(n):
+            i = iw[k * B + j]
+            t = w[tw * B + j]
+            w[vw * B + j] = tab[k, i, 0] + t * (tab[k, i, 1] + t * (tab[k, i, 2] + t * tab[k, i, 3]))
+            if slopes:
+                w[(vw + 1) * B + j] = tab[k, i, 4] + t * (tab[k, i, 5] + t * tab[k, i, 6])
+
+
+@jit
+def _pass_newton(w, beta, n):
+    """Per entry of a block (w, iw: its workspace views): g, dg/dx of :func:`_residual` (dynamic) and the clipped Newton step of x."""
+    B = _BLOCK
+    for j in range(n):
+        x = w[_W_X * B + j]
+        ac = w[_W_AC * B + j]
+        s = w[_W_S * B + j]
+        cos = w[_W_COS * B + j]
+        inv_lo = w[_W_INV_LO * B + j]
+        inv_ls = w[_W_INV_LS * B + j]
+        fv = w[_W_FV * B + j]
+        afl = ac * w[_W_FL * B + j]
+        fm = afl * fv + w[_W_FPE * B + j] + beta * w[_W_VHAT * B + j]
+        dfm = (ac * w[_W_DFL * B + j] * fv + w[_W_DFPE * B + j]) * inv_lo \
+            + (afl * w[_W_DFV * B + j] + beta) * w[_W_KV * B + j]
+        g = fm * cos - w[_W_FT * B + j]
+        dg = cos * dfm + fm * w[_W_H2 * B + j] / (x * x * s) + w[_W_DFT * B + j] * inv_ls / cos
+        w[_W_X * B + j] = _fmin(_fmax(x - g / dg, w[_W_LO * B + j]), w[_W_HI * B + j])
+
+
+@jit
+def _pass_check(w, beta, n):
+    """Per entry of a block (w, iw: its workspace views): the residual g of :func:`_residual` (dynamic) at x, without its slope."""
+    B = _BLOCK
+    for j in range(n):
+        afl = w[_W_AC * B + j] * w[_W_FL * B + j]
+        fm = afl * w[_W_FV * B + j] + w[_W_FPE * B + j] + beta * w[_W_VHAT * B + j]
+        w[_W_G * B + j] = fm * w[_W_COS * B + j] - w[_W_FT * B + j]
+
+
+@jit
+def muscle_row_compliant_ws(L, a, xp, xpp, cm, tab, par, beta, inv_dt, a_min, tol, fixed_iters,
+                            max_extra, x_out, ft_out, vel_out, w, iw):
+    """:func:`muscle_row_compliant` with the scratch of :func:`muscle_workspace` (w, iw) given."""
+    M = L.shape[0]
+    B = _BLOCK
+    extra = 0
+    for blk in range((M + B - 1) // B):
+        j0 = blk * B
+        n = min(B, M - j0)
+        o = blk * _W_ROWS * B
+        wb = w[o: o + _W_ROWS * B]
+        ib = iw[blk * 4 * B: (blk + 1) * 4 * B]
+        for j in range(n):
+            m = j0 + j
+            Lm = L[m]
+            h = _fmax(np.sqrt(Lm * Lm + cm[3, m]), xp[m])
+            wb[_W_X * B + j] = _fmin(_fmax(2.0 * xp[m] - xpp[m], cm[5, m]), h)
+            wb[_W_HI * B + j] = h
+            wb[_W_L * B + j] = Lm
+            wb[_W_AC * B + j] = _clip(a[m], a_min, 1.0)
+            wb[_W_XP * B + j] = xp[m]
+        for _ in range(fixed_iters):
+            _pass_arguments(wb, ib, par, n)
+            _pass_tables(wb, ib, tab, n, True)
+            _pass_newton(wb, beta, n)
+        _pass_arguments(wb, ib, par, n)
+        _pass_tables(wb, ib, tab, n, False)
+        _pass_check(wb, beta, n)
+        for j in range(n):
+            m = j0 + j
+            x = wb[_W_X * B + j]
+            g = wb[_W_G * B + j]
+            lo = cm[5, m]
+            if not (np.abs(g) > tol) or (x <= lo and g > 0.0):
+                ft_out[m] = _fmax(wb[_W_FT * B + j], 0.0) * cm[0, m]
+            else:
+                x, e = _solve(tab, par, x, wb[_W_AC * B + j], L[m], xp[m], m, cm, beta, lo,
+                              wb[_W_HI * B + j], tol, 0, max_extra, True)
+                extra += e
+                ft_out[m] = _tendon_force(tab, par, cm, m, x, L[m])
+            x_out[m] = x
+            vel_out[m] = (x - xp[m]) * inv_dt
+    return extra
+
+
 @jit
 def muscle_row_compliant(L, a, xp, xpp, cm, tab, par, beta, inv_dt, a_min, tol, fixed_iters,
                          max_extra, x_out, ft_out, vel_out):
@@ -203,31 +408,14 @@ def muscle_row_compliant(L, a, xp, xpp, cm, tab, par, beta, inv_dt, a_min, tol, 
     stacked curve tables of :func:`muscle_tables`; inv_dt 1/s. Writes fibre length x_out m,
     tendon force ft_out N and fibre velocity vel_out m/s; returns how many entries needed the
     safeguarded phase. Warm start: linear extrapolation 2·xp − xpp, clipped to the bracket.
-    The Newton sweeps run over all muscles per iteration (independent entries overlap in the
-    CPU pipeline); the rare unconverged entry then finishes alone (:func:`_solve`).
+    ``fixed_iters`` Newton sweeps run over the muscles as structure-of-arrays passes, then one
+    residual pass checks convergence (its tendon-force value is the output force); the rare
+    unconverged entry finishes alone (:func:`_solve`). A step loop allocates the scratch once
+    (:func:`muscle_workspace`) and calls :func:`muscle_row_compliant_ws`.
     """
-    M = L.shape[0]
-    hi = np.empty(M)
-    ac = np.empty(M)
-    for j in range(M):
-        ac[j] = _clip(a[j], a_min, 1.0)
-        Lj = L[j]
-        h = _fmax(np.sqrt(Lj * Lj + cm[3, j]), xp[j])
-        hi[j] = h
-        x_out[j] = _fmin(_fmax(2.0 * xp[j] - xpp[j], cm[5, j]), h)
-    for _ in range(fixed_iters):
-        for j in range(M):
-            x = x_out[j]
-            g, dg = _residual(tab, par, x, ac[j], L[j], xp[j], cm[1, j], cm[2, j], cm[3, j], cm[6, j], beta, True)
-            x_out[j] = _fmin(_fmax(x - g / dg, cm[5, j]), hi[j])
-    extra = 0
-    for j in range(M):
-        x, e = _solve(tab, par, x_out[j], ac[j], L[j], xp[j], j, cm, beta, cm[5, j], hi[j], tol, 0, max_extra, True)
-        extra += e
-        x_out[j] = x
-        vel_out[j] = (x - xp[j]) * inv_dt
-        ft_out[j] = _tendon_force(tab, par, cm, j, x, L[j])
-    return extra
+    w, iw = muscle_workspace(cm)
+    return muscle_row_compliant_ws(L, a, xp, xpp, cm, tab, par, beta, inv_dt, a_min, tol, fixed_iters,
+                                   max_extra, x_out, ft_out, vel_out, w, iw)
 
 
 @jit
@@ -272,6 +460,7 @@ def muscle_row_rigid(L, Ldot, a, cm, tab, par, beta, a_min, x_out, ft_out, vel_o
 # ------------------------------------------------------------------------------------------------
 @jit
 def _act1(a, u, dt, t_act, t_dact, a_min):
+    """activation_step for one entry (the readable scalar form of :func:`activation_row`)."""
     a = _clip(a, a_min, 1.0)
     u = _clip(u, a_min, 1.0)
     act = u > a
@@ -288,11 +477,176 @@ def _act1(a, u, dt, t_act, t_dact, a_min):
     return u + diff * np.exp(-dt / tau2)
 
 
+# exp(x) as glibc (≥ 2.28) computes it on x86-64 with FMA, the libm ``exp`` that compiled code
+# calls for np.exp: x = k·ln2/N + r, exp(x) = 2^(k/N)·(1 + tail + r + r²·(C2 + r·C3) + r⁴·(C4 + r·C5))
+# with N = 128 and the same fused multiply-adds, so the result is the library's bit for bit
+# (tests/test_kernels.py checks it against math.exp). Written out so that the activation loop
+# vectorises: the reduction and the polynomial as SIMD passes, the table lookup between them.
+# Outside the fast range (|x| < 2^-54 or ≥ 512, non-finite x) the entry calls np.exp itself.
+_EXP_N = 128
+_EXP_INVLN2N = float.fromhex("0x1.71547652b82fep+7")     # N / ln 2
+_EXP_SHIFT = float.fromhex("0x1.8p52")
+_EXP_NEGLN2HIN = float.fromhex("-0x1.62e42fefa0000p-8")   # −ln 2 / N, high and low parts
+_EXP_NEGLN2LON = float.fromhex("-0x1.cf79abc9e3b3ap-47")
+_EXP_C2 = float.fromhex("0x1.ffffffffffdbdp-2")
+_EXP_C3 = float.fromhex("0x1.555555555543cp-3")
+_EXP_C4 = float.fromhex("0x1.55555cf172b91p-5")
+_EXP_C5 = float.fromhex("0x1.1111167a4d017p-7")
+
+
+def _exp_table() -> np.ndarray:
+    """(2N,) int64: for i < N the bits of tail_i and of T_i − i·2^45, T_i = 2^(i/N) rounded to a
+    double and tail_i = (2^(i/N) − T_i)/T_i rounded (60-digit decimal arithmetic)."""
+    import decimal
+    ctx = decimal.Context(prec=60)
+    out = np.empty(2 * _EXP_N, dtype=np.int64)
+    for i in range(_EXP_N):
+        exact = ctx.power(decimal.Decimal(2), ctx.divide(decimal.Decimal(i), decimal.Decimal(_EXP_N)))
+        T = float(exact)
+        tail = float(ctx.divide(ctx.subtract(exact, decimal.Decimal(T)), decimal.Decimal(T)))
+        out[2 * i] = np.float64(tail).view(np.int64)
+        out[2 * i + 1] = np.float64(T).view(np.int64) - (i << 45)
+    return out
+
+
+_EXP_TAB = _exp_table()
+
+
+@jit
+def _exp_reduce(x):
+    """First stage of exp(x): (r, k bits, whether x is in the fast range)."""
+    kd = _fma(x, _EXP_INVLN2N, _EXP_SHIFT)
+    ki = _bits(kd)
+    kd = kd - _EXP_SHIFT
+    r = _fma(kd, _EXP_NEGLN2HIN, x)
+    r = _fma(kd, _EXP_NEGLN2LON, r)
+    abstop = (_bits(x) >> 52) & 0x7FF
+    return r, ki, (abstop >= 0x3C9) & (abstop <= 0x407)
+
+
+@jit
+def _exp_finish(r, tail, sbits):
+    """Last stage of exp(x) from r, the table's tail and the scale bits."""
+    r2 = r * r
+    tmp = _fma(_fma(r, _EXP_C3, _EXP_C2), r2, r + tail)
+    tmp = _fma(r2 * r2, _fma(r, _EXP_C5, _EXP_C4), tmp)
+    scale = _from_bits(sbits)
+    return _fma(scale, tmp, scale)
+
+
+@jit
+def exp_row(x, out):
+    """out = exp(x) elementwise by :func:`_exp_reduce`/:func:`_exp_finish` (np.exp outside the
+    fast range): the activation kernel's exp, for checks against libm."""
+    for j in range(x.shape[0]):
+        r, ki, fast = _exp_reduce(x[j])
+        idx = 2 * (ki & (_EXP_N - 1))
+        e = _exp_finish(r, _from_bits(_EXP_TAB[idx]), _EXP_TAB[idx + 1] + (ki << 45))
+        out[j] = e if fast else np.exp(x[j])
+
+
+# activation workspace rows (per entry), row stride _BLOCK as in the muscle passes
+_A_U, _A_DIFF, _A_ACT, _A_X, _A_R, _A_TAIL, _A_E, _A_ROWS = range(8)
+_AI_K, _AI_SB, _AI_FAST, _AI_ROWS = range(4)
+
+
+@jit
+def activation_workspace(M):
+    """Scratch of :func:`activation_row_ws` for M entries: (w float64, iw int64)."""
+    nblk = (M + _BLOCK - 1) // _BLOCK
+    return np.empty(nblk * _A_ROWS * _BLOCK), np.empty(nblk * _AI_ROWS * _BLOCK, dtype=np.int64)
+
+
+@jit
+def _act_pass_first(a, u, j0, n, dt, t_act, t_dact, a_min, w, iw):
+    """Clipped a and u, the branch and τ1 of each entry; reduction of x = −dt/(2·τ1)."""
+    B = _BLOCK
+    for j in range(n):
+        aj = _clip(a[j0 + j], a_min, 1.0)
+        uj = _clip(u[j0 + j], a_min, 1.0)
+        act = uj > aj
+        s = 0.5 + 1.5 * aj
+        tau1 = t_act * s if act else t_dact / s
+        x = -0.5 * dt / tau1
+        w[_A_U * B + j] = uj
+        w[_A_DIFF * B + j] = aj - uj
+        w[_A_ACT * B + j] = 1.0 if act else 0.0
+        w[_A_X * B + j] = x
+        r, ki, fast = _exp_reduce(x)
+        w[_A_R * B + j] = r
+        iw[_AI_K * B + j] = ki
+        iw[_AI_FAST * B + j] = 1 if fast else 0
+
+
+@jit
+def _act_pass_table(n, w, iw):
+    """Table entries of the pending exp of each entry (np.exp itself outside the fast range)."""
+    B = _BLOCK
+    for j in range(n):
+        ki = iw[_AI_K * B + j]
+        idx = 2 * (ki & (_EXP_N - 1))
+        w[_A_TAIL * B + j] = _from_bits(_EXP_TAB[idx])
+        iw[_AI_SB * B + j] = _EXP_TAB[idx + 1] + (ki << 45)
+        if iw[_AI_FAST * B + j] == 0:
+            w[_A_E * B + j] = np.exp(w[_A_X * B + j])
+
+
+@jit
+def _act_exp(j, w, iw):
+    B = _BLOCK
+    e = _exp_finish(w[_A_R * B + j], w[_A_TAIL * B + j], iw[_AI_SB * B + j])
+    return e if iw[_AI_FAST * B + j] != 0 else w[_A_E * B + j]
+
+
+@jit
+def _act_pass_second(n, dt, t_act, t_dact, w, iw):
+    """a_½ from the first exp, τ2 of the same branch, reduction of x = −dt/τ2."""
+    B = _BLOCK
+    for j in range(n):
+        a_half = w[_A_U * B + j] + w[_A_DIFF * B + j] * _act_exp(j, w, iw)
+        s = 0.5 + 1.5 * a_half
+        tau2 = t_act * s if w[_A_ACT * B + j] != 0.0 else t_dact / s
+        x = -dt / tau2
+        w[_A_X * B + j] = x
+        r, ki, fast = _exp_reduce(x)
+        w[_A_R * B + j] = r
+        iw[_AI_K * B + j] = ki
+        iw[_AI_FAST * B + j] = 1 if fast else 0
+
+
+@jit
+def _act_pass_last(out, j0, n, w, iw):
+    B = _BLOCK
+    for j in range(n):
+        out[j0 + j] = w[_A_U * B + j] + w[_A_DIFF * B + j] * _act_exp(j, w, iw)
+
+
+@jit
+def activation_row_ws(a, u, dt, t_act, t_dact, a_min, out, w, iw):
+    """:func:`activation_row` with the scratch of :func:`activation_workspace` given."""
+    B = _BLOCK
+    M = a.shape[0]
+    for blk in range((M + B - 1) // B):
+        j0 = blk * B
+        n = min(B, M - j0)
+        wb = w[blk * _A_ROWS * B: (blk + 1) * _A_ROWS * B]
+        ib = iw[blk * _AI_ROWS * B: (blk + 1) * _AI_ROWS * B]
+        _act_pass_first(a, u, j0, n, dt, t_act, t_dact, a_min, wb, ib)
+        _act_pass_table(n, wb, ib)
+        _act_pass_second(n, dt, t_act, t_dact, wb, ib)
+        _act_pass_table(n, wb, ib)
+        _act_pass_last(out, j0, n, wb, ib)
+
+
 @jit
 def activation_row(a, u, dt, t_act, t_dact, a_min, out):
-    """activation_step on one simulation's (M,) activations a and excitations u → out (may be a)."""
-    for j in range(a.shape[0]):
-        out[j] = _act1(a[j], u[j], dt, t_act, t_dact, a_min)
+    """activation_step on one simulation's (M,) activations a and excitations u → out (may be a).
+
+    Entry by entry the operations of :func:`_act1`, as SIMD passes over the entries (branch as a
+    select, exp as :func:`_exp_reduce`/:func:`_exp_finish`); a step loop allocates the scratch
+    once (:func:`activation_workspace`) and calls :func:`activation_row_ws`."""
+    w, iw = activation_workspace(a.shape[0])
+    activation_row_ws(a, u, dt, t_act, t_dact, a_min, out, w, iw)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -414,18 +768,16 @@ def limit_torques_row(qpos, qvel, q_adr, v_adr, lp, qfrc):
 # ------------------------------------------------------------------------------------------------
 @jit
 def row_diverged(qpos, qvel, tendon_force, speed_limit):
-    """True when one simulation's qpos, qvel or tendon forces are non-finite or |qvel| > speed_limit."""
+    """True when one simulation's qpos, qvel or tendon forces are non-finite or |qvel| > speed_limit.
+    One branch-free pass per array (it runs every physics step; the answer is nearly always False)."""
+    bad = False
     for c in range(qpos.shape[0]):
-        if not np.isfinite(qpos[c]):
-            return True
+        bad |= not np.isfinite(qpos[c])
     for c in range(qvel.shape[0]):
-        v = qvel[c]
-        if not np.isfinite(v) or np.abs(v) > speed_limit:
-            return True
+        bad |= not (np.abs(qvel[c]) <= speed_limit)   # NaN and ±inf fail the comparison
     for c in range(tendon_force.shape[0]):
-        if not np.isfinite(tendon_force[c]):
-            return True
-    return False
+        bad |= not np.isfinite(tendon_force[c])
+    return bad
 
 
 # ------------------------------------------------------------------------------------------------

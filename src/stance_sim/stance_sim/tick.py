@@ -124,13 +124,16 @@ def plant_tick(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, status
                 exc[b, j] = exc[b, j] + m_par[0] * n_u[j]
             else:
                 exc[b, j] = exc[b, j] * (1.0 + m_par[0] * n_u[j])
-    L = np.empty(M)
-    Ld = np.empty(M)
-    x_new = np.empty(M)
-    v_new = np.empty(M)
-    g6 = np.empty(6)
+    scratch = np.empty(4 * M + 6)   # one allocation for the tick's small buffers
+    L = scratch[:M]
+    Ld = scratch[M: 2 * M]
+    x_new = scratch[2 * M: 3 * M]
+    v_new = scratch[3 * M: 4 * M]
+    g6 = scratch[4 * M:]
     nb = idim[_NBODY]
     dt = fpar[_DT]
+    mw, miw = kernels.muscle_workspace(cm)   # scratch of the compiled muscle and activation steps
+    aw, aiw = kernels.activation_workspace(M)
     for sub in range(idim[_NSUB]):
         n = steps[b]
         # 1. forces of the current state
@@ -154,15 +157,15 @@ def plant_tick(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, status
         mjc.mj_step1(m_ptr, d_ptr)
         steps[b] = n + 1
         # 4. activation
-        kernels.activation_row(act[b], exc[b], dt, fpar[_TACT], fpar[_TDACT], a_min, act[b])
+        kernels.activation_row_ws(act[b], exc[b], dt, fpar[_TACT], fpar[_TDACT], a_min, act[b], aw, aiw)
         # 5. muscles
         for j in range(M):
             L[j] = ten_length[tendon_ids[j]]
             Ld[j] = ten_velocity[tendon_ids[j]]
         if idim[_COMPLIANT]:
-            status[b, 4] += kernels.muscle_row_compliant(L, act[b], fib[b, 0], fib[b, 1], cm, tab, par, fpar[_BETA],
-                                                         1.0 / dt, a_min, fpar[_TOL], idim[_FIXED_ITERS],
-                                                         idim[_MAX_EXTRA], x_new, ft[b], v_new)
+            status[b, 4] += kernels.muscle_row_compliant_ws(L, act[b], fib[b, 0], fib[b, 1], cm, tab, par, fpar[_BETA],
+                                                            1.0 / dt, a_min, fpar[_TOL], idim[_FIXED_ITERS],
+                                                            idim[_MAX_EXTRA], x_new, ft[b], v_new, mw, miw)
         else:
             kernels.muscle_row_rigid(L, Ld, act[b], cm, tab, par, fpar[_BETA], a_min, x_new, ft[b], v_new)
         for j in range(M):
