@@ -14,6 +14,15 @@ replaces all of the above with the preset's values). Changes are validated as a 
 update keeps the previous values and returns the reason) and take effect at the next episode
 (the next sensing stamped 0), so an episode never mixes parameter sets.
 
+Vestibular and visual channels (``stance_controller.channels``, docs/multisensory.md):
+``vestibular.delay`` / ``visual.delay`` (s), ``vestibular.gains.<name>`` / ``visual.gains.<name>``
+(18 each, signed; 1/rad, s/rad and 1/m, s/m), ``vestibular.noise.pitch``, ``…noise.pitch_rate``,
+``visual.noise.head_position``, ``…noise.head_velocity`` (SDs). With a non-zero channel gain the
+node also subscribes to ``stance/imu`` and ``stance/head_position`` / ``stance/head_velocity``,
+waits for every topic of a tick, and answers tick k with the excitation for k + lead (lead =
+τ_trans + the shortest sensory delay in use: ``stance_controller.neural.StreamingController``),
+again exactly the direct-mode episode.
+
 With no parameters the node runs the shipped preset (``preset: default``). Topics are relative
 (``stance_sim.contract``): in namespace ``/g1`` it reads ``/g1/stance/muscle_states`` and writes
 ``/g1/stance/excitation``. This is the contract a controller keeps to be optimised by the graph
@@ -35,7 +44,8 @@ from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.serialization import deserialize_message  # noqa: E402
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult  # noqa: E402
-from sensor_msgs.msg import JointState  # noqa: E402
+from geometry_msgs.msg import PointStamped, Vector3Stamped  # noqa: E402
+from sensor_msgs.msg import Imu, JointState  # noqa: E402
 
 from stance_controller import gains as gains_mod  # noqa: E402
 
@@ -76,6 +86,17 @@ class ControllerConfig:
             self.noise_seed = check_seed(values.get("noise_seed", 0))
         except ValueError as exc:
             raise ValueError(f"noise_seed: {exc}") from None
+        from stance_controller.channels import SIGNALS, Channel, Channels
+
+        chans = {}
+        for name in ("vestibular", "visual"):
+            sec = {"delay": values.get(f"{name}.delay", pm.CHANNEL_DELAYS[name]),
+                   "gains": {g: values.get(f"{name}.gains.{g}", 0.0) for g in gains_mod.GAIN_NAMES},
+                   "noise": {sig: values.get(f"{name}.noise.{sig}", 0.0) for sig in SIGNALS[name]}}
+            c = pm.validate_channel(name, sec, per)
+            chans[name] = Channel(delay=c["delay"], gains=c["gains"], noise=tuple(c["noise"][x] for x in SIGNALS[name]))
+        self.channels = Channels(**chans)
+        self.noise_cutoff_hz = float(cut)
 
 
 def _group(values: dict, prefix: str) -> dict:
@@ -101,6 +122,18 @@ def preset_parameter_values(path: str, model, period: float | None = None) -> di
     for k in ("sensory_noise", "sensory_velocity_noise", "noise_cutoff_hz"):
         out[k] = float(n.get(k, 0.0))   # a preset without a noise section means no noise
     out["noise_seed"] = int(n.get("seed", 0))
+    out.update(channel_parameter_values(p))
+    return out
+
+
+def channel_parameter_values(preset) -> dict:
+    """The ``vestibular.*`` / ``visual.*`` parameters of a preset (absent sections: zero gains)."""
+    out = {}
+    for name in ("vestibular", "visual"):
+        c = preset.channel(name)
+        out[f"{name}.delay"] = float(c["delay"])
+        out.update({f"{name}.gains.{g}": float(v) for g, v in c["gains"].items()})
+        out.update({f"{name}.noise.{sig}": float(v) for sig, v in c["noise"].items()})
     return out
 
 
@@ -136,14 +169,23 @@ class ControllerNode(Node):
         base.update({f"u_ff.{p}": 0.0 for p in self.model.pair_names})
         base.update({f"gains.{g}": 0.0 for g in gains_mod.GAIN_NAMES})
         base.update({f"objective_posture.{j}": 0.0 for j in JOINT_NAMES})
+        from stance_sim.preset import Preset as _Preset
+        base.update(channel_parameter_values(_Preset(name="zeros", tau_fb=0.04, tau_trans=0.04, initial_posture={},
+                                                     objective_posture={}, gains={})))
         seed0 = 0
         if preset:
             base.update(preset_parameter_values(preset, self.model))
             seed0 = int(base.pop("noise_seed"))
         units = {"control_period": "s", "tau_fb": "s", "tau_trans": "s", "noise_cutoff_hz": "Hz",
-                 "sensory_noise": "fraction of L0", "sensory_velocity_noise": "fraction of V_max"}
+                 "sensory_noise": "fraction of L0", "sensory_velocity_noise": "fraction of V_max",
+                 "vestibular.delay": "s", "visual.delay": "s", "vestibular.noise.pitch": "rad",
+                 "vestibular.noise.pitch_rate": "rad/s", "visual.noise.head_position": "m",
+                 "visual.noise.head_velocity": "m/s"}
         for name, value in base.items():
             unit = units.get(name, "rad" if name.startswith("objective_posture.") else "1")
+            if name.startswith(("vestibular.gains.kp", "vestibular.gains.kd", "visual.gains.kp", "visual.gains.kd")):
+                unit = {"vestibular.gains.kp": "1/rad", "vestibular.gains.kd": "s/rad", "visual.gains.kp": "1/m",
+                        "visual.gains.kd": "s/m"}[name[:name.index(".gains.") + 9]]
             d(name, float(value), ParameterDescriptor(description=f"{name} [{unit}]"))
         d("noise_seed", seed0, ParameterDescriptor(description="seed of the sensory noise, keyed on (seed, tick, muscle)"))
         self.config = ControllerConfig(self._values({}), self.model)  # raises naming the field
@@ -168,6 +210,16 @@ class ControllerNode(Node):
         self._t_sensing = JointStateTemplate(self.muscle_names, (n, n, n))
         self.gaps = 0
         self.episodes = 0
+        # vestibular/visual channels: subscribed while the configuration has channel gains
+        from stance_sim.cdr import StampedTemplate
+        from stance_sim.sensors import IMU_FRAME
+        self._t_imu = StampedTemplate(37, IMU_FRAME)
+        self._t_point = StampedTemplate(3, rc.WORLD_FRAME)
+        self._channel_subs: list = []
+        self._stream = None          # StreamingController of an episode with channels
+        self._parts: dict[int, dict] = {}
+        self._next_k = 0
+        self._s0_sent: list = []
         self._pub = self.create_publisher(JointState, rc.TOPIC_EXCITATION, rc.QOS_STREAM)
         self.create_subscription(JointState, rc.TOPIC_MUSCLE_STATES, self._on_sensing, rc.QOS_STREAM,
                                  raw=True)
@@ -232,6 +284,22 @@ class ControllerNode(Node):
             kp=kp, kd=kd, L0=L0, v_max=self._kin.vmax_mps, sensory_noise=cfg.sensory_noise,
             noise_seed=cfg.noise_seed)
         self.episodes += 1
+        self._stream = None
+        if cfg.channels.any_active:
+            from stance_controller.neural import StreamingController
+            self._core = NeuralController(
+                n_sims=1, n_muscles=n, period=cfg.control_period, tau_fb=cfg.tau_fb,
+                tau_trans=cfg.tau_trans, u_ff=expand_pairs(cfg.u_ff_pairs, self.model.pair_index),
+                kp=kp, kd=kd, L0=L0, v_max=self._kin.vmax_mps, sensory_noise=cfg.sensory_noise,
+                noise_seed=cfg.noise_seed, channel_gains=cfg.channels.gain_array(self.model.groups)[None],
+                channel_refs=self._kin.channel_references(cfg.objective_posture[None, :]),
+                channel_delays=cfg.channels.delays, channel_noise=cfg.channels.noise_channels(cfg.noise_cutoff_hz))
+            self._stream = StreamingController(self._core)
+            self._subscribe_channels()
+            return   # the excitations start once every topic of tick 0 is in (_advance)
+        for sub in self._channel_subs:   # no channel gains: the plant need not publish them
+            self.destroy_subscription(sub)
+        self._channel_subs = []
         self._prefill(L_initial)
 
     def _prefill(self, L_initial: np.ndarray) -> None:
@@ -262,10 +330,23 @@ class ControllerNode(Node):
         except ValueError as exc:
             self.get_logger().error(str(exc))
             return
+        if k == 0 and self._last_k == 0 and self._core is not None and self._stream is not None:
+            for j, u in self._s0_sent:   # s_0 repeated by a plant still waiting: answer again
+                self._send(j, u)
+            return
         if k == 0 and self._last_k == 0 and self._core is not None:
             self._prefill(L)  # s_0 repeated by a plant still waiting for tick 0: answer again
         elif k == 0:
             self._start_episode(L)
+            if self._stream is not None:
+                self._parts = {t: v for t, v in self._parts.items() if t == 0}
+                self._last_k = None
+                self._next_k = 0
+                self._put(0, "m", (np.array(L, copy=True), np.array(Ld, copy=True)))
+                return
+        elif self._stream is not None:
+            self._put(k, "m", (np.array(L, copy=True), np.array(Ld, copy=True)))
+            return
         elif self._core is None:
             return  # joined mid-episode: wait for the next episode start
         elif k != self._last_k + 1:
@@ -275,6 +356,75 @@ class ControllerNode(Node):
         self._last_k = k
         u = self._core.excitation_for_future(L[None, :], Ld[None, :], tick=k)[0]
         self._send(k + self.config.n_delay, u)
+
+    # ------------------------------------------------------------------ vestibular / visual
+    def _subscribe_channels(self) -> None:
+        if self._channel_subs:
+            return
+        self._channel_subs = [
+            self.create_subscription(Imu, C.TOPIC_IMU, lambda d: self._on_channel(d, "imu"), rc.QOS_STREAM, raw=True),
+            self.create_subscription(PointStamped, C.TOPIC_HEAD_POSITION, lambda d: self._on_channel(d, "head"),
+                                     rc.QOS_STREAM, raw=True),
+            self.create_subscription(Vector3Stamped, C.TOPIC_HEAD_VELOCITY,
+                                     lambda d: self._on_channel(d, "head_vel"), rc.QOS_STREAM, raw=True)]
+
+    def _on_channel(self, data: bytes, part: str) -> None:
+        """An Imu / head message: its values by tick, until the tick has every part."""
+        tmpl = self._t_imu if part == "imu" else self._t_point
+        got = tmpl.unpack(data)
+        if got is not None:
+            ns, (v,) = got
+        else:   # another layout: the message itself
+            msg = deserialize_message(data, {"imu": Imu, "head": PointStamped, "head_vel": Vector3Stamped}[part])
+            ns = rc.stamp_ns(msg.header.stamp)
+            if part == "imu":
+                o, w = msg.orientation, msg.angular_velocity
+                v = np.zeros(37)
+                v[0:4] = (o.x, o.y, o.z, o.w)
+                v[13:16] = (w.x, w.y, w.z)
+            elif part == "head":
+                v = np.array([msg.point.x, msg.point.y, msg.point.z])
+            else:
+                v = np.array([msg.vector.x, msg.vector.y, msg.vector.z])
+        k, rem = divmod(ns, self._per_ns)
+        if rem:
+            self.get_logger().error(f"{part} stamp off the tick grid; ignored")
+            return
+        if (self._stream is None and k != 0) or (self._stream is not None and 0 < k < self._next_k) \
+                or (self._stream is not None and k == 0 and self._next_k > 0):
+            return   # no episode with channels running (tick 0 may precede its muscle state), or done
+        self._put(k, part, np.array(v, copy=True))
+
+    def _put(self, k: int, part: str, value) -> None:
+        self._parts.setdefault(k, {})[part] = value
+        if self._stream is not None:
+            self._advance()
+
+    def _advance(self) -> None:
+        """Answer every tick whose muscle state, Imu and head messages are all in, in order."""
+        from stance_sim.sensors import vestibular_inputs
+        while True:
+            k = self._next_k
+            parts = self._parts.get(k)
+            if parts is None or len(parts) < 4:
+                return
+            del self._parts[k]
+            L, Ld = parts["m"]
+            v = parts["imu"]
+            q = np.array([v[3], v[0], v[1], v[2]])     # (w, x, y, z)
+            pitch, rate = vestibular_inputs(q, np.ascontiguousarray(v[13:16]))
+            z = np.array([pitch, rate, parts["head"][0], parts["head_vel"][0]])
+            if k == 0:
+                self._s0_sent = self._stream.start(L, z)
+            j, u = self._stream.step(k, L, Ld, z)
+            if k == 0:
+                self._s0_sent = self._s0_sent + [(j, u)]
+                for jj, uu in self._s0_sent:
+                    self._send(jj, uu)
+            else:
+                self._send(j, u)
+            self._last_k = k
+            self._next_k = k + 1
 
     @property
     def _index(self) -> dict:

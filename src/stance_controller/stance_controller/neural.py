@@ -245,3 +245,79 @@ class NeuralController:
         else:
             e = self.excitation_for_future(delayed[0], delayed[1])
         return self._trans.push(e)
+
+
+class StreamingController:
+    """A :class:`NeuralController` run as a stream, as the controller node runs it: the sensing of
+    tick k (L, L̇ and, with channels, z = (θ, θ̇, x, ẋ)) gives the excitation acting at tick
+    k + ``lead``, with lead = n_trans + the shortest sensory delay in use (n_fb, and n_vest /
+    n_vis of the channels that have gains), so the plant never waits for a round trip.
+
+    The excitation acting at tick j is e_{j − n_trans}, computed from the proprioceptive sensing of
+    tick j − n_trans − n_fb and the channels' of j − n_trans − n_vest / n_vis (their noise drawn at
+    their own ticks; before t = 0 the pre-fill values (L(0), 0), (θ(0), 0), (x(0), 0)): exactly the
+    delay lines of :meth:`NeuralController.step`, so a stream reproduces a direct-mode episode::
+
+        sc = StreamingController(ctrl)                 # ctrl: a NeuralController of one simulation
+        for j, u in sc.start(L0, z0): send(j, u)       # ticks 0 … lead − 1
+        j, u = sc.step(k, L_k, Ld_k, z_k)              # then every tick in order
+    """
+
+    def __init__(self, ctrl: NeuralController) -> None:
+        if ctrl.n_sims != 1:
+            raise ValueError("StreamingController: one simulation (n_sims = 1)")
+        self.ctrl = ctrl
+        use = ctrl.channel_use[0]
+        self.channel_ticks = tuple(int(n) for n in ctrl.channel_ticks)
+        delays = [ctrl.n_fb] + [n for n, u in zip(self.channel_ticks, use) if u]
+        self.lead = ctrl.n_trans + min(delays)
+        self.uses_channels = ctrl.uses_channels
+        self._hist: dict[int, tuple] = {}
+        self._initial: tuple | None = None
+        self._next = 0
+
+    def start(self, L_initial: np.ndarray, z_initial: np.ndarray | None = None) -> list[tuple[int, np.ndarray]]:
+        """Begin an episode from the sensing at t = 0: the excitations of ticks 0 … lead − 1."""
+        c = self.ctrl
+        L = np.asarray(L_initial, dtype=float).reshape(1, c.n_muscles)
+        if self.uses_channels and z_initial is None:
+            raise ValueError("StreamingController.start: the vestibular/visual channels need z_initial (4,)")
+        zv, zs = c._initial_channels(None if z_initial is None else np.asarray(z_initial, float).reshape(1, 4), 1)
+        self._initial = (L, np.zeros_like(L), zv, zs)
+        c._noise_state[:] = 0.0
+        c._ch_state[:] = 0.0
+        self._hist.clear()
+        self._next = 0
+        u0 = c.initial_excitation(L, None if z_initial is None else np.asarray(z_initial, float).reshape(1, 4))[0]
+        return [(j, u0) for j in range(self.lead)]
+
+    def _at(self, k: int, part: int):
+        return self._initial[part] if k < 0 else self._hist[k][part]
+
+    def step(self, k: int, L: np.ndarray, Ldot: np.ndarray, z: np.ndarray | None = None) -> tuple[int, np.ndarray]:
+        """Take the sensing of tick k (ticks in order from 0) → (tick j = k + lead, excitation (M,))."""
+        if self._initial is None:
+            raise RuntimeError("StreamingController.step before start()")
+        if k != self._next:
+            raise ValueError(f"StreamingController: expected the sensing of tick {self._next}, got {k}")
+        c = self.ctrl
+        sL, sLd = c.sensed(np.asarray(L, float).reshape(1, -1), np.asarray(Ldot, float).reshape(1, -1), k)
+        zv = zs = None
+        if self.uses_channels:
+            if z is None:
+                raise ValueError("StreamingController.step: the vestibular/visual channels need z (4,)")
+            zv, zs = c.channel_inputs_sensed(np.asarray(z, float).reshape(1, 4), k)
+        self._hist[k] = (np.array(sL, copy=True), np.array(sLd, copy=True), zv, zs)
+        self._next = k + 1
+        j = k + self.lead
+        m = j - c.n_trans
+        p = m - c.n_fb
+        if self.uses_channels:
+            nv, ns = self.channel_ticks
+            e = c.excitation_from(self._at(p, 0), self._at(p, 1), self._at(m - nv, 2), self._at(m - ns, 3))
+        else:
+            e = c.excitation_from(self._at(p, 0), self._at(p, 1))
+        oldest = m - max((c.n_fb,) + self.channel_ticks) + 1   # no later tick needs older sensing
+        for t in [t for t in self._hist if t < oldest]:
+            del self._hist[t]
+        return j, e[0]

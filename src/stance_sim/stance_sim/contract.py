@@ -38,11 +38,16 @@ TOPIC_STATUS = "stance/status"
 TOPIC_EXCITATION = "stance/excitation"
 TOPIC_MARKERS = "stance/markers"
 TOPIC_METRICS = "stance/eval/metrics"
+#: vestibular and visual signals of the plant, every tick (stance_sim.sensors; published while
+#: someone subscribes, e.g. a controller with vestibular/visual gains)
+TOPIC_IMU = "stance/imu"
+TOPIC_HEAD_POSITION = "stance/head_position"
+TOPIC_HEAD_VELOCITY = "stance/head_velocity"
 #: perturbations the plant subscribes to (std_msgs/Float64MultiArray; see plant_node)
 TOPIC_PUSH = "stance/push"
 TOPIC_GROUND_SHIFT = "stance/ground_shift"
 
-#: The twelve topics of the plant and its controller (relative name → type), in publishing order.
+#: The fifteen topics of the plant and its controller (relative name → type), in publishing order.
 GRAPH_TOPIC_TYPES: dict[str, str] = {
     TOPIC_CLOCK: "rosgraph_msgs/msg/Clock",
     TOPIC_MUSCLE_STATES: "sensor_msgs/msg/JointState",
@@ -56,6 +61,9 @@ GRAPH_TOPIC_TYPES: dict[str, str] = {
     TOPIC_GRF_LEFT: "geometry_msgs/msg/WrenchStamped",
     TOPIC_STATUS: "diagnostic_msgs/msg/DiagnosticStatus",
     TOPIC_EXCITATION: "sensor_msgs/msg/JointState",
+    TOPIC_IMU: "sensor_msgs/msg/Imu",
+    TOPIC_HEAD_POSITION: "geometry_msgs/msg/PointStamped",
+    TOPIC_HEAD_VELOCITY: "geometry_msgs/msg/Vector3Stamped",
 }
 MARKERS_TYPE = "visualization_msgs/msg/MarkerArray"
 METRICS_TYPE = "std_msgs/msg/String"

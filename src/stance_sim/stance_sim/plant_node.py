@@ -52,7 +52,7 @@ from rclpy.time import Time  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue  # noqa: E402
 from geometry_msgs.msg import PointStamped, Vector3Stamped, WrenchStamped  # noqa: E402
 from rosgraph_msgs.msg import Clock as ClockMsg  # noqa: E402
-from sensor_msgs.msg import JointState  # noqa: E402
+from sensor_msgs.msg import Imu, JointState  # noqa: E402
 from std_msgs.msg import Float64MultiArray  # noqa: E402
 from std_srvs.srv import Trigger  # noqa: E402
 from visualization_msgs.msg import MarkerArray  # noqa: E402
@@ -117,6 +117,11 @@ class PlantNode(Node):
                          self.create_publisher(WrenchStamped, rc.TOPIC_GRF_LEFT, rc.QOS_DISPLAY))
         self._pub_status = self.create_publisher(DiagnosticStatus, rc.TOPIC_STATUS, rc.QOS_STATUS)
         self._pub_markers = self.create_publisher(MarkerArray, rc.TOPIC_MARKERS, rc.QOS_MARKERS)
+        # vestibular and visual signals (stance_sim.sensors), every tick while someone listens
+        self._pub_imu = self.create_publisher(Imu, C.TOPIC_IMU, rc.QOS_STREAM)
+        self._pub_head = self.create_publisher(PointStamped, C.TOPIC_HEAD_POSITION, rc.QOS_STREAM)
+        self._pub_head_vel = self.create_publisher(Vector3Stamped, C.TOPIC_HEAD_VELOCITY, rc.QOS_STREAM)
+        self._channels_listened = False
         self._markers = None  # MarkerBuilder, made at the first subscribed display frame
         self.create_subscription(JointState, rc.TOPIC_EXCITATION, self._on_excitation, rc.QOS_STREAM,
                                  raw=True)   # serialized bytes, read through a template
@@ -324,6 +329,12 @@ class PlantNode(Node):
         self._t_wrench = StampedTemplate(6, rc.WORLD_FRAME)   # WrenchStamped: force, torque
         self._t_clock = StampedTemplate(0, frame_id=None)     # rosgraph_msgs/Clock
         self._t_excitation = JointStateTemplate(self.muscle_names, (n, 0, 0))
+        from stance_sim.sensors import IMU_FRAME
+        # sensor_msgs/Imu: orientation (x, y, z, w), its covariance (9), angular velocity, its
+        # covariance, linear acceleration, its covariance; covariances 0 (known exactly)
+        self._t_imu = StampedTemplate(37, IMU_FRAME)
+        self._imu_values = np.zeros(37)
+        self._b_channels: tuple[bytes, bytes, bytes] | None = None   # the last channel messages sent
 
     def _initial_state(self) -> tuple[np.ndarray, np.ndarray]:
         s = self._settings
@@ -530,6 +541,11 @@ class PlantNode(Node):
             # the plant's reader missed its first excitations). Repeat s_0 until tick 0 is served;
             # a controller answers each s_0 with the same pre-filled excitations.
             self._last_s0 = time.monotonic()
+            self._channels_listened = self._channel_subscribers()
+            if self._channels_listened and self._b_channels is None and self._sensing is not None:
+                self._pack_channels(self._sensing, 0)
+            if self._channels_listened and self._b_channels is not None:
+                self._publish_channels()
             self._pub_muscle.publish(self._b_muscle)
         if (self.state == RUNNING and self._wait_since is not None
                 and time.monotonic() - self._wait_since > self._settings["excitation_timeout"]):
@@ -586,6 +602,13 @@ class PlantNode(Node):
         # messages go out as CDR bytes from the templates of _make_messages (same messages)
         if self._clock_listened:
             self._pub_clock.publish(self._t_clock.pack(ns))
+        if k == 0 or k % 50 == 0:   # the channel topics only while someone listens (as /clock)
+            self._channels_listened = self._channel_subscribers()
+        if self._channels_listened:
+            self._pack_channels(s, ns)
+            self._publish_channels()
+        else:
+            self._b_channels = None
         self._b_muscle = self._t_muscle.pack(ns, s.mt_length[0], s.mt_velocity[0], s.tendon_force[0])
         self._pub_muscle.publish(self._b_muscle)
         if self._marker_every and k % self._marker_every == 0:
@@ -602,6 +625,27 @@ class PlantNode(Node):
         self._pub_comv.publish(point.pack(ns, s.com_vel[0]))
         for foot in (0, 1):   # WrenchStamped: force x y z, torque x y z
             self._pub_grf[foot].publish(self._t_wrench.pack(ns, s.grf[0, foot]))
+
+    def _channel_subscribers(self) -> bool:
+        return (self._pub_imu.get_subscription_count() + self._pub_head.get_subscription_count()
+                + self._pub_head_vel.get_subscription_count()) > 0
+
+    def _pack_channels(self, s, ns: int) -> None:
+        """The Imu and head messages of the sensing ``s`` (stance_sim.sensors), as CDR bytes."""
+        v = self._imu_values
+        q = s.imu_orientation[0]
+        v[0:3] = q[1:4]       # geometry_msgs/Quaternion: x, y, z, w
+        v[3] = q[0]
+        v[13:16] = s.imu_angular_velocity[0]
+        v[25:28] = s.imu_linear_acceleration[0]
+        self._b_channels = (self._t_imu.pack(ns, v), self._t_point.pack(ns, s.head_position[0]),
+                            self._t_point.pack(ns, s.head_velocity[0]))
+
+    def _publish_channels(self) -> None:
+        imu, head, head_vel = self._b_channels
+        self._pub_imu.publish(imu)
+        self._pub_head.publish(head)
+        self._pub_head_vel.publish(head_vel)
 
     def _publish_markers(self, s, ns: int) -> None:
         """The RViz MarkerArray of this tick, built only while someone subscribes."""
