@@ -170,7 +170,7 @@ def _time_part(part, n, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, 
     for j in range(M):
         L[j] = ten_length[tendon_ids[j]]
     g6 = np.empty(6)
-    mw, miw = kernels.muscle_workspace(cm)
+    mw = kernels.muscle_workspace(cm)
     aw, aiw = kernels.activation_workspace(M)
     acc = 0.0
     for _ in range(n):
@@ -181,8 +181,7 @@ def _time_part(part, n, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, 
             kernels.activation_row_ws(act[0], exc[0], fpar[0], fpar[4], fpar[5], fpar[3], out, aw, aiw)
         elif part == 2:
             acc += kernels.muscle_row_compliant_ws(L, act[0], fib[0, 0], fib[0, 1], cm, tab, par, fpar[1],
-                                                   1.0 / fpar[0], fpar[3], fpar[2], idim[8], idim[9], x, f, v,
-                                                   mw, miw)
+                                                   1.0 / fpar[0], fpar[3], fpar[2], idim[8], idim[9], x, f, v, mw)
         elif part == 3:
             tick.contact_update(0, layout, views, sph, wr, steps, ground, g6)
         elif part == 4:
@@ -212,7 +211,7 @@ def _time_part(part, n, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, 
         elif part == 8:   # per tick, so half of it per physics step (two steps per tick)
             if _ % 2 == 0:
                 s = np.empty(4 * M + 6)
-                w1, i1 = kernels.muscle_workspace(cm)
+                w1 = kernels.muscle_workspace(cm)
                 w2, i2 = kernels.activation_workspace(M)
                 acc += s[0] + w1[0] + w2[0]
     return acc

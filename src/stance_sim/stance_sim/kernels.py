@@ -243,27 +243,29 @@ def _tendon_force(tab, par, cm, j, x, L):
 _BLOCK = 128
 (_W_X, _W_L, _W_AC, _W_XP, _W_LO, _W_HI, _W_INV_LO, _W_INV_LS, _W_H2, _W_KV, _W_S, _W_COS, _W_VHAT,
  _W_TT, _W_TL, _W_TPE, _W_TV, _W_FT, _W_DFT, _W_FL, _W_DFL, _W_FPE, _W_DFPE, _W_FV, _W_DFV, _W_G,
- _W_ROWS) = range(27)
+ _W_I) = range(27)
+_W_ROWS = _W_I + 4   # rows _W_I + k: the interval index into table k (int64 bits held in a float64)
 
 
 @jit
 def muscle_workspace(cm):
-    """Scratch of :func:`muscle_row_compliant_ws` for the M = cm.shape[1] muscles: (w, iw) with
-    the per-muscle constants filled in. One workspace per simulation step loop (not shared
-    between threads); it can be reused for any number of steps."""
+    """Scratch of :func:`muscle_row_compliant_ws` for the M = cm.shape[1] muscles, with the
+    per-muscle constants filled in. One workspace per simulation step loop (not shared between
+    threads); it can be reused for any number of steps."""
     M = cm.shape[1]
     B = _BLOCK
     nblk = (M + B - 1) // B
     w = np.empty(nblk * _W_ROWS * B)
-    iw = np.empty(nblk * 4 * B, dtype=np.uint64)   # unsigned: no negative-index wraparound
-    for m in range(M):
-        o = (m // B) * _W_ROWS * B + m % B
-        w[o + _W_LO * B] = cm[5, m]
-        w[o + _W_INV_LO * B] = cm[1, m]
-        w[o + _W_INV_LS * B] = cm[2, m]
-        w[o + _W_H2 * B] = cm[3, m]
-        w[o + _W_KV * B] = cm[6, m]
-    return w, iw
+    for blk in range(nblk):
+        j0 = blk * B
+        o = blk * _W_ROWS * B
+        for j in range(min(B, M - j0)):
+            w[o + _W_LO * B + j] = cm[5, j0 + j]
+            w[o + _W_INV_LO * B + j] = cm[1, j0 + j]
+            w[o + _W_INV_LS * B + j] = cm[2, j0 + j]
+            w[o + _W_H2 * B + j] = cm[3, j0 + j]
+            w[o + _W_KV * B + j] = cm[6, j0 + j]
+    return w
 
 
 @jit
@@ -277,8 +279,8 @@ def _position(x0, inv_hx, i_max, x):
 
 
 @jit
-def _pass_arguments(w, iw, par, n):
-    """Per entry of a block (w, iw: its workspace views): s = sqrt(x² − h²), cos α, v̂ and the four table positions."""
+def _pass_arguments(w, par, n):
+    """Per entry of a block (w: its workspace view): s = sqrt(x² − h²), cos α, v̂ and the four table positions."""
     B = _BLOCK
     t0, t1, t2 = par[_T, 0], par[_T, 1], par[_T, 2]
     p0, p1, p2 = par[_PE, 0], par[_PE, 1], par[_PE, 2]
@@ -293,28 +295,29 @@ def _pass_arguments(w, iw, par, n):
         vhat = (x - w[_W_XP * B + j]) * w[_W_KV * B + j]
         w[_W_VHAT * B + j] = vhat
         i, t = _position(t0, t1, t2, (w[_W_L * B + j] - s) * w[_W_INV_LS * B + j])
-        iw[_T * B + j] = i
+        w[(_W_I + _T) * B + j] = _from_bits(i)
         w[_W_TT * B + j] = t
         i, t = _position(l0, l1, l2, lm)
-        iw[_L * B + j] = i
+        w[(_W_I + _L) * B + j] = _from_bits(i)
         w[_W_TL * B + j] = t
         i, t = _position(p0, p1, p2, lm)
-        iw[_PE * B + j] = i
+        w[(_W_I + _PE) * B + j] = _from_bits(i)
         w[_W_TPE * B + j] = t
         i, t = _position(v0, v1, v2, vhat)
-        iw[_V * B + j] = i
+        w[(_W_I + _V) * B + j] = _from_bits(i)
         w[_W_TV * B + j] = t
 
 
 @jit
-def _pass_tables(w, iw, tab, n, slopes):
-    """Per entry of a block (w, iw: its workspace views): value (and slope when ``slopes``) of the four curves at their positions."""
+def _pass_tables(w, tab, n, slopes):
+    """Per entry of a block (w: its workspace view): value (and slope when ``slopes``) of the four
+    curves at their positions."""
     B = _BLOCK
     for k in range(4):
         tw = (_W_TT, _W_TPE, _W_TL, _W_TV)[k]   # table order _T, _PE, _L, _V
         vw = (_W_FT, _W_FPE, _W_FL, _W_FV)[k]
         for j in range(n):
-            i = iw[k * B + j]
+            i = np.uint64(_bits(w[(_W_I + k) * B + j]))   # unsigned: no negative-index wraparound
             t = w[tw * B + j]
             w[vw * B + j] = tab[k, i, 0] + t * (tab[k, i, 1] + t * (tab[k, i, 2] + t * tab[k, i, 3]))
             if slopes:
@@ -323,7 +326,7 @@ def _pass_tables(w, iw, tab, n, slopes):
 
 @jit
 def _pass_newton(w, beta, n):
-    """Per entry of a block (w, iw: its workspace views): g, dg/dx of :func:`_residual` (dynamic) and the clipped Newton step of x."""
+    """Per entry of a block (w: its workspace view): g, dg/dx of :func:`_residual` (dynamic) and the clipped Newton step of x."""
     B = _BLOCK
     for j in range(n):
         x = w[_W_X * B + j]
@@ -344,7 +347,7 @@ def _pass_newton(w, beta, n):
 
 @jit
 def _pass_check(w, beta, n):
-    """Per entry of a block (w, iw: its workspace views): the residual g of :func:`_residual` (dynamic) at x, without its slope."""
+    """Per entry of a block (w: its workspace view): the residual g of :func:`_residual` (dynamic) at x, without its slope."""
     B = _BLOCK
     for j in range(n):
         afl = w[_W_AC * B + j] * w[_W_FL * B + j]
@@ -354,8 +357,8 @@ def _pass_check(w, beta, n):
 
 @jit
 def muscle_row_compliant_ws(L, a, xp, xpp, cm, tab, par, beta, inv_dt, a_min, tol, fixed_iters,
-                            max_extra, x_out, ft_out, vel_out, w, iw):
-    """:func:`muscle_row_compliant` with the scratch of :func:`muscle_workspace` (w, iw) given."""
+                            max_extra, x_out, ft_out, vel_out, w):
+    """:func:`muscle_row_compliant` with the scratch of :func:`muscle_workspace` given (w)."""
     M = L.shape[0]
     B = _BLOCK
     extra = 0
@@ -364,7 +367,6 @@ def muscle_row_compliant_ws(L, a, xp, xpp, cm, tab, par, beta, inv_dt, a_min, to
         n = min(B, M - j0)
         o = blk * _W_ROWS * B
         wb = w[o: o + _W_ROWS * B]
-        ib = iw[blk * 4 * B: (blk + 1) * 4 * B]
         for j in range(n):
             m = j0 + j
             Lm = L[m]
@@ -375,11 +377,11 @@ def muscle_row_compliant_ws(L, a, xp, xpp, cm, tab, par, beta, inv_dt, a_min, to
             wb[_W_AC * B + j] = _clip(a[m], a_min, 1.0)
             wb[_W_XP * B + j] = xp[m]
         for _ in range(fixed_iters):
-            _pass_arguments(wb, ib, par, n)
-            _pass_tables(wb, ib, tab, n, True)
+            _pass_arguments(wb, par, n)
+            _pass_tables(wb, tab, n, True)
             _pass_newton(wb, beta, n)
-        _pass_arguments(wb, ib, par, n)
-        _pass_tables(wb, ib, tab, n, False)
+        _pass_arguments(wb, par, n)
+        _pass_tables(wb, tab, n, False)
         _pass_check(wb, beta, n)
         for j in range(n):
             m = j0 + j
@@ -413,9 +415,8 @@ def muscle_row_compliant(L, a, xp, xpp, cm, tab, par, beta, inv_dt, a_min, tol, 
     unconverged entry finishes alone (:func:`_solve`). A step loop allocates the scratch once
     (:func:`muscle_workspace`) and calls :func:`muscle_row_compliant_ws`.
     """
-    w, iw = muscle_workspace(cm)
     return muscle_row_compliant_ws(L, a, xp, xpp, cm, tab, par, beta, inv_dt, a_min, tol, fixed_iters,
-                                   max_extra, x_out, ft_out, vel_out, w, iw)
+                                   max_extra, x_out, ft_out, vel_out, muscle_workspace(cm))
 
 
 @jit

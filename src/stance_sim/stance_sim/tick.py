@@ -132,7 +132,7 @@ def plant_tick(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, status
     g6 = scratch[4 * M:]
     nb = idim[_NBODY]
     dt = fpar[_DT]
-    mw, miw = kernels.muscle_workspace(cm)   # scratch of the compiled muscle and activation steps
+    mw = kernels.muscle_workspace(cm)   # scratch of the compiled muscle and activation steps
     aw, aiw = kernels.activation_workspace(M)
     for sub in range(idim[_NSUB]):
         n = steps[b]
@@ -165,7 +165,7 @@ def plant_tick(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, status
         if idim[_COMPLIANT]:
             status[b, 4] += kernels.muscle_row_compliant_ws(L, act[b], fib[b, 0], fib[b, 1], cm, tab, par, fpar[_BETA],
                                                             1.0 / dt, a_min, fpar[_TOL], idim[_FIXED_ITERS],
-                                                            idim[_MAX_EXTRA], x_new, ft[b], v_new, mw, miw)
+                                                            idim[_MAX_EXTRA], x_new, ft[b], v_new, mw)
         else:
             kernels.muscle_row_rigid(L, Ld, act[b], cm, tab, par, fpar[_BETA], a_min, x_new, ft[b], v_new)
         for j in range(M):
