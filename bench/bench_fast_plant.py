@@ -1,7 +1,7 @@
 """Direct-mode episode throughput against bare MuJoCo stepping, measured side by side.
 
 Usage: .venv/bin/python bench/bench_fast_plant.py [--quick] [--sizes 1 20 100 441] [--threads 1 2]
-       [--repeats N] [--parts] [--no-generation]
+       [--repeats N] [--parts] [--no-generation] [--cpu-time]
 
 For each batch size B and thread count, in one run and interleaved (bare, episode, bare, …):
   * bare (compiled): ``mj_step`` (as ``mj_step1`` + ``mj_step2``, which is the same computation)
@@ -139,6 +139,28 @@ def generation(model, duration: float, nthread: int, spread: float) -> dict:
             "reasons": sorted({x for x in r.fail_reason if x})}
 
 
+def cpu_per_step(model, B: int, duration: float, repeats: int) -> tuple[float, float]:
+    """(episode, bare) thread CPU µs per physics step and simulation, one thread, interleaved
+    (episode, bare, episode, …), best of repeats: steadier than wall time when other jobs share
+    the cores (the bare loop steps from the posture with zero controls, as ``bare_compiled``)."""
+    spec, _ = preset_spec(model, B)
+    n_steps = B * duration / 0.0005
+    mjm = mujoco.MjModel.from_xml_path(str(model.xml_path))
+    mjm.opt.timestep = 0.0005
+    epi, bare = [], []
+    for _ in range(repeats):
+        t0 = time.thread_time()
+        run_episodes(model, spec, EpisodeConfig(duration=duration), nthread=1)
+        epi.append((time.thread_time() - t0) / n_steps * 1e6)
+        d = mujoco.MjData(mjm)
+        model.set_posture(d, model.posture_vector())
+        mujoco.mj_step1(mjm, d)
+        t0 = time.thread_time()
+        _bare_steps(mjm._address, d._address, 4000)
+        bare.append((time.thread_time() - t0) / 4000 * 1e6)
+    return min(epi), min(bare)
+
+
 def _standing_plant(model):
     """A one-simulation plant 1 s into the preset's episode (standing), and its layout."""
     from stance_sim.plant import Plant
@@ -255,12 +277,21 @@ def main(argv=None) -> int:
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--parts", action="store_true", help="also time each stage of the per-step loop")
     ap.add_argument("--no-generation", action="store_true", help="skip the gain-design generations")
+    ap.add_argument("--cpu-time", action="store_true",
+                    help="only: thread CPU time per step of 1-thread episodes (sizes, 1 s) against bare MuJoCo")
     a = ap.parse_args(argv)
     durations = {1: 4.0, 20: 2.0, 100: 1.0, 441: 0.5}
     scale = 0.25 if a.quick else 1.0
     model = load_model()
     print(f"bench_fast_plant: {os.cpu_count()} CPUs, mujoco {mujoco.__version__}; uptime: {_uptime()}")
     episodes(model, 1, 1, 0.01)   # load the compiled kernels
+    if a.cpu_time:
+        for B in a.sizes:
+            epi, bare = cpu_per_step(model, B, 1.0, max(a.repeats, 3))
+            print(f"B={B:<4} 1 thread, thread CPU µs per physics step: episode {epi:.2f}, bare MuJoCo {bare:.2f}; "
+                  f"ratio bare / episode {bare / epi:.3f}", flush=True)
+        print(f"uptime at the end: {_uptime()}")
+        return 0
     print(f"{'B':>4} {'thr':>3} {'dur s':>6} {'bare':>8} {'Batch':>8} {'episode':>8} {'stood':>6} {'ratio':>6}"
           "   (sim-s/s summed over B; ratio = episode / max(bare, Batch))")
     ratios = {}
