@@ -4,7 +4,9 @@ Per control tick k of simulation b (the order of :func:`stance_controller.episod
 
   1. sensing s_k = (L, L̇) of the 70 tendons at the current state, plus the sensory noise of tick
      k (:func:`sensed_row`: L + sd_L·L0·n, L̇ + sd_L̇·V_max·n, keyed on (seed, k, muscle));
-  2. the τ_fb line (n_fb ticks, pre-filled with (L_initial, 0)) gives the delayed sensing;
+  2. the τ_fb line (n_fb ticks, pre-filled with (L_initial, 0)) gives the delayed sensing; with
+     vestibular/visual gains, the channel inputs (θ, θ̇) and (x, ẋ) of tick k (plus their noise)
+     pass their own lines (pre-filled with (θ(0), 0), (x(0), 0)) and add their drive in step 3;
   3. :func:`stance_controller.feedback.feedback_row` turns it into an excitation, which enters the
      τ_trans line (n_trans ticks, pre-filled with the excitation of (L_initial, 0));
   4. the excitation leaving that line acts over the tick: :func:`stance_sim.tick.plant_tick`;

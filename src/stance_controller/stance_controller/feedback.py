@@ -10,7 +10,9 @@ vmax·l_o (m/s). Sensory noise (:func:`sensed_row`) is added to the sensing of t
 enters the τ_fb line: L + sd_L·L0·n, L̇ + sd_L̇·V_max·n, with n keyed on (seed, k, muscle)
 (:mod:`stance_sim.noise`; white or low-pass coloured). Direct-mode episodes (compiled, :mod:`stance_controller.episode_kernel`), the
 batched :class:`~stance_controller.neural.NeuralController` and the live controller node all call
-:func:`feedback_row`, so the same sensing gives the same excitation bit for bit everywhere.
+:func:`feedback_row`, so the same sensing gives the same excitation bit for bit everywhere. With
+vestibular/visual gains (:mod:`stance_controller.channels`) they call :func:`feedback_row_drive`,
+which adds the channels' drive (:func:`channel_drive_row`) before the clip.
 
   from stance_controller.feedback import feedback_excitation
   e = feedback_excitation(L, Ldot, u_ff, kp, kd, L0, Ldot0, v_max)    # all (B, M) → (B, M)
