@@ -33,7 +33,8 @@ import numpy as np
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from study_common import REPO, Checkpoint, preset_spec  # noqa: E402
-from study_noise import MEASURES, RECORD_EVERY, episode_measures, human_bands  # noqa: E402
+from study_noise import MEASURES, RECORD_EVERY, episode_measures, human_bands, key  # noqa: E402
+from study_noise import summarise as noise_summarise  # noqa: E402
 
 from stance_controller.channels import Channels  # noqa: E402
 from stance_controller.episode import EpisodeConfig, run_episodes  # noqa: E402
@@ -73,21 +74,12 @@ def run_cell(model, name: str, level: float, seed: int, args) -> dict:
 
 
 def summarise(ck: Checkpoint, presets, levels, seeds) -> dict:
-    out = {}
-    for p in presets:
-        rows = []
-        for lv in levels:
-            cells = [ck[f"{p}|{lv:g}|{s}"] for s in seeds if f"{p}|{lv:g}|{s}" in ck]
-            if not cells:
-                continue
-            row = {"level": lv, "n": len(cells), "n_fell": sum(c["fell"] for c in cells),
-                   "t_fail_min": min(c["t_fail"] for c in cells), "u_ff_norm": cells[0]["u_ff_norm"],
-                   "channels": cells[0]["channels"]}
-            for m in MEASURES:
-                v = np.array([c[m] for c in cells if m in c], dtype=float)
-                row[m] = (float(np.mean(v)), float(np.std(v, ddof=1)) if v.size > 1 else 0.0) if v.size else None
-            rows.append(row)
-        out[p] = rows
+    """study_noise.summarise, each row with the preset's Σc² and channels."""
+    out = noise_summarise(ck, presets, levels, seeds)
+    for p, rows in out.items():
+        for r in rows:
+            first = next(ck[key(p, r["level"], s)] for s in seeds if key(p, r["level"], s) in ck)
+            r.update(u_ff_norm=first["u_ff_norm"], channels=first["channels"])
     return out
 
 
@@ -152,7 +144,7 @@ def main(argv=None) -> int:
         for lv in args.levels:
             seeds = args.seeds if lv > 0 else args.seeds[:1]
             for s in seeds:
-                k = f"{p}|{lv:g}|{s}"
+                k = key(p, lv, s)
                 if k in ck:
                     continue
                 cell = run_cell(model, p, lv, s, args)

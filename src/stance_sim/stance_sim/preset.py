@@ -111,21 +111,23 @@ def validate_uff(mapping: Mapping[str, Any], pair_names: Sequence[str] | None = 
     return out
 
 
+def _delay(value: Any, where: str, period: float | None) -> float:
+    """A delay in s: finite, ≥ 0 and, when ``period`` (s) is given, a multiple of it."""
+    v = _number(value, where)
+    if v < 0:
+        raise PresetError(f"{where}: a delay must be ≥ 0 s, got {v!r}")
+    if period is not None:
+        try:
+            ticks(v, period)
+        except ValueError as exc:
+            raise PresetError(f"{where}: {v!r} s is not a multiple of the control period "
+                              f"{period!r} s ({exc})") from None
+    return v
+
+
 def validate_delays(tau_fb: Any, tau_trans: Any, period: float | None = None) -> tuple[float, float]:
     """(tau_fb, tau_trans) in s; each finite, ≥ 0 and, when ``period`` (s) is given, a multiple of it."""
-    out = []
-    for name, value in (("tau_fb", tau_fb), ("tau_trans", tau_trans)):
-        v = _number(value, f"delays.{name}")
-        if v < 0:
-            raise PresetError(f"delays.{name}: a delay must be ≥ 0 s, got {v!r}")
-        if period is not None:
-            try:
-                ticks(v, period)
-            except ValueError as exc:
-                raise PresetError(f"delays.{name}: {v!r} s is not a multiple of the control period "
-                                  f"{period!r} s ({exc})") from None
-        out.append(v)
-    return out[0], out[1]
+    return _delay(tau_fb, "delays.tau_fb", period), _delay(tau_trans, "delays.tau_trans", period)
 
 
 def validate_posture(mapping: Any, where: str = "posture") -> dict[str, float]:
@@ -282,16 +284,7 @@ def validate_channel(name: str, section: Any, period: float | None = None) -> di
         raise PresetError(f"{name}: unknown fields {unknown} (allowed: delay, gains, noise)")
     out = channel_defaults(name)
     if m.get("delay") is not None:
-        v = _number(m["delay"], f"{name}.delay")
-        if v < 0:
-            raise PresetError(f"{name}.delay: a delay must be ≥ 0 s, got {v!r}")
-        if period is not None:
-            try:
-                ticks(v, period)
-            except ValueError as exc:
-                raise PresetError(f"{name}.delay: {v!r} s is not a multiple of the control period {period!r} s "
-                                  f"({exc})") from None
-        out["delay"] = v
+        out["delay"] = _delay(m["delay"], f"{name}.delay", period)
     if m.get("gains") is not None:
         g = _named_values(m["gains"], GAIN_NAMES, len(GAIN_NAMES), f"{name}.gains")
         out["gains"] = g
