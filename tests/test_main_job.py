@@ -23,6 +23,8 @@ PRESET = REPO / "models" / "presets" / "default.yaml"
 DURATION = 0.5   # s of sim time
 #: Topics the plant publishes at every control tick (display_decimation 1).
 PER_TICK = [t for t in CONTRACT_TOPICS if t not in ("/stance/status", "/stance/excitation")]
+#: per-tick topics the plant sends again with s_0 while it waits for the first excitations
+REPEATS_S0 = ("/stance/muscle_states", "/stance/imu", "/stance/head_position", "/stance/head_velocity")
 
 
 def _graph(tmp_path: pathlib.Path, domain: int) -> tuple[subprocess.CompletedProcess, dict, pathlib.Path]:
@@ -54,7 +56,7 @@ def test_graph_record_then_report(tmp_path, ros_domain):
             counts[c.topic] = counts.get(c.topic, 0) + c.msgcount
         assert set(CONTRACT_TOPICS) <= set(counts), sorted(set(CONTRACT_TOPICS) - set(counts))
         for t in PER_TICK:
-            if t == "/stance/muscle_states":
+            if t in REPEATS_S0:
                 continue   # checked by stamp below: the plant repeats s_0 until tick 0 is served
             assert counts[t] == ticks + 1, (t, counts[t], ticks)   # t_0 … t_end, none lost
         # the controller answers s_k with u_(k+n) and s_0 with u_0 … u_(n-1): at least every tick
@@ -63,15 +65,20 @@ def test_graph_record_then_report(tmp_path, ros_domain):
         assert counts["/stance/status"] >= 2 + int(ticks * 1e-3 / 0.1) - 1, counts["/stance/status"]
         conns = [c for c in reader.connections if c.topic == "/stance/com"]
         stamps = [reader.deserialize(raw, c.msgtype).header.stamp for c, _ts, raw in reader.messages(connections=conns)]
-        mconn = [c for c in reader.connections if c.topic == "/stance/muscle_states"]
-        mstamps = [reader.deserialize(raw, c.msgtype).header.stamp for c, _ts, raw in reader.messages(connections=mconn)]
+        repeated = {}
+        for topic in REPEATS_S0:
+            mconn = [c for c in reader.connections if c.topic == topic]
+            repeated[topic] = [reader.deserialize(raw, c.msgtype).header.stamp
+                               for c, _ts, raw in reader.messages(connections=mconn)]
     ns = np.array([s.sec * 10**9 + s.nanosec for s in stamps])
     np.testing.assert_array_equal(ns, np.arange(ticks + 1) * 1_000_000)   # from t = 0, every tick
-    # muscle states: every tick exactly once, except s_0, which the plant may repeat while it
-    # waits for the controller's first excitations (DDS matching is asymmetric)
-    mns = np.array([s.sec * 10**9 + s.nanosec for s in mstamps])
-    np.testing.assert_array_equal(np.unique(mns), np.arange(ticks + 1) * 1_000_000)
-    assert (mns[1:][np.diff(mns) == 0] == 0).all() and (np.diff(mns) >= 0).all(), mns[:10]
+    # muscle states (and the Imu and head messages of the same tick): every tick exactly once,
+    # except s_0, which the plant may repeat while it waits for the controller's first
+    # excitations (DDS matching is asymmetric)
+    for topic, mstamps in repeated.items():
+        mns = np.array([s.sec * 10**9 + s.nanosec for s in mstamps])
+        np.testing.assert_array_equal(np.unique(mns), np.arange(ticks + 1) * 1_000_000, err_msg=topic)
+        assert (mns[1:][np.diff(mns) == 0] == 0).all() and (np.diff(mns) >= 0).all(), (topic, mns[:10])
 
     # the report: 0.5 s holds no 30–60 s window → whole recording, said so
     out = tmp_path / "run" / "report"
