@@ -151,28 +151,29 @@ def episode_row(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, statu
             ring_t[i, j] = e0[j]
     hs = 0
     ht = 0
-    dL = np.empty(M)
-    dLd = np.empty(M)
     e = np.empty(M)
-    u = np.empty(M)
     js = 0.0
     n_win = 0
+    noisy = spar[0] > 0.0 or spar[3] > 0.0
     for k in range(n_ticks):
         for j in range(M):
             L[j] = ten_length[tendon_ids[j]]
             Ld[j] = ten_velocity[tendon_ids[j]]
-        sensed_row(L, Ld, L0, v_max, seed, k, spar, sstate, sL, sLd)
-        if n_fb > 0:
-            for j in range(M):
-                dL[j] = ring_s[hs, 0, j]
-                dLd[j] = ring_s[hs, 1, j]
-                ring_s[hs, 0, j] = sL[j]
-                ring_s[hs, 1, j] = sLd[j]
-            hs = (hs + 1) % n_fb
+        # the sensing of tick k as perceived (without noise: the sensing itself, no copy)
+        if noisy:
+            sensed_row(L, Ld, L0, v_max, seed, k, spar, sstate, sL, sLd)
+            cur_L = sL
+            cur_Ld = sLd
         else:
-            for j in range(M):
-                dL[j] = sL[j]
-                dLd[j] = sLd[j]
+            cur_L = L
+            cur_Ld = Ld
+        # the τ_fb line: the feedback reads the slot of tick k − n_fb in place, then tick k fills it
+        if n_fb > 0:
+            dL = ring_s[hs, 0]
+            dLd = ring_s[hs, 1]
+        else:
+            dL = cur_L
+            dLd = cur_Ld
         if ms:
             _channel_inputs(addr, spec_i, spec_f, crow, zv, zs)
             sensed_channel(zv, seed, k, STREAM_VESTIBULAR, cpar[0], cstate[0], nzv)
@@ -183,17 +184,22 @@ def episode_row(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, statu
             feedback_row_drive(dL, dLd, u_ff, kp, kd, L0, Ldot0, v_max, drive, e)
         else:
             feedback_row(dL, dLd, u_ff, kp, kd, L0, Ldot0, v_max, e)
-        if n_trans > 0:
+        if n_fb > 0:
             for j in range(M):
-                u[j] = ring_t[ht, j]
+                ring_s[hs, 0, j] = cur_L[j]
+                ring_s[hs, 1, j] = cur_Ld[j]
+            hs = (hs + 1) % n_fb
+        # the τ_trans line: the excitation of tick k − n_trans acts (read in place), then e_k is stored
+        standing = status[b, 0] == 0
+        if n_trans > 0:
+            alive = tick.plant_tick(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, status, steps,
+                                    ring_t[ht], push, ground, motor)
+            for j in range(M):
                 ring_t[ht, j] = e[j]
             ht = (ht + 1) % n_trans
         else:
-            for j in range(M):
-                u[j] = e[j]
-        standing = status[b, 0] == 0
-        alive = tick.plant_tick(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, status, steps, u,
-                                push, ground, motor)
+            alive = tick.plant_tick(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, status, steps, e,
+                                    push, ground, motor)
         if tracing:
             trace[b, k + 1, 0] = subtree_com[0]
             trace[b, k + 1, 1] = _cop_x(sph, b)
