@@ -78,10 +78,10 @@ gains:
   kp_biarticular: 5.258439855561316
   kd_biarticular: 0.8958441187866254
 provenance:
-  command: stance-optimize joint --out /work/main/runs/joint/fast --label l1p2 --seed-preset
-    /work/main/runs/joint/fast/presets120/opt_joint_l1p4_seed1.yaml --hold-norm 1.2
+  command: stance-optimize joint --out runs/joint/fast --label l1p2 --seed-preset
+    runs/joint/fast/presets120/opt_joint_l1p4_seed1.yaml --hold-norm 1.2
     --stages 5 20 --stage-generations 15 30 --stage-sigmas 0.1 0.05 --validate-durations
-    60 120 --validate-top 4 --preset-dir /work/main/runs/joint/fast/presets120 --nthread
+    60 120 --validate-top 4 --preset-dir runs/joint/fast/presets120 --nthread
     2 --wall-budget 10 --resume
   seed: 1
   J: 121.06009286887631
@@ -95,7 +95,7 @@ provenance:
   u_ff_left_right_max_difference: 0.0
   design: joint u_ff + gains (stance_optimizer.joint_design)
   label: l1p2
-  seed_preset: /work/main/runs/joint/fast/presets120/opt_joint_l1p4_seed1.yaml
+  seed_preset: runs/joint/fast/presets120/opt_joint_l1p4_seed1.yaml
   popsize: 20
   stages:
   - - 5.0
