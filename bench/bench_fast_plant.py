@@ -84,15 +84,7 @@ def bare_compiled(model, B: int, nthread: int, duration: float) -> float:
 def bare_standing(model, duration: float) -> float:
     """sim-s/s of bare MuJoCo from a standing state of the preset's episode (1 s in), its muscle,
     contact and limit forces held constant: MuJoCo's own cost in the state the episodes step."""
-    from stance_sim.plant import Plant
-    from stance_controller import episode_kernel
-
-    spec, _ = preset_spec(model, 1)
-    spec = spec.normalised(len(model.muscle_names))
-    plant = Plant(model, 1, nthread=1)
-    plant.reset(spec.initial_posture, spec.initial_activation)
-    L0 = plant.mt_lengths_at(spec.objective_posture)
-    episode_kernel.run_rows(plant, spec.u_ff, spec.kp, spec.kd, L0, 0.0, 40, 40, 1000, (1, 0))
+    plant = _standing_plant(model)
     mjm, src = plant.mj_model, plant.data[0]
     d = mujoco.MjData(mjm)
     for f in ("qpos", "qvel", "ctrl", "xfrc_applied", "qfrc_applied", "qacc_warmstart"):
