@@ -46,6 +46,8 @@ CHANNEL_NAMES = C.CHANNEL_NAMES
 #: the two signals of each channel and their units
 SIGNALS = C.CHANNEL_SIGNALS
 UNITS = {"vestibular": ("rad", "rad/s"), "visual": ("m", "m/s")}
+#: units of each channel's kp and kd gains
+GAIN_UNITS = {"vestibular": ("1/rad", "s/rad"), "visual": ("1/m", "s/m")}
 #: sensory delay of each channel by default (s; see the module docstring for the sources)
 DEFAULT_DELAYS = C.CHANNEL_DELAYS
 #: noise streams (stance_sim.noise) of the two channels
@@ -117,13 +119,16 @@ class Channels:
         return expand_channel_gains(self.group_gains()[None, :], groups)[0]
 
     @classmethod
+    def from_sections(cls, sections: Mapping[str, Mapping]) -> "Channels":
+        """The channels of validated preset sections (``stance_sim.preset.validate_channel``),
+        one per name of CHANNEL_NAMES."""
+        return cls(**{name: Channel(delay=c["delay"], gains=c["gains"], noise=tuple(c["noise"][s] for s in SIGNALS[name]))
+                      for name, c in ((n, sections[n]) for n in CHANNEL_NAMES)})
+
+    @classmethod
     def from_preset(cls, preset) -> "Channels":
         """The channels of a :class:`stance_sim.preset.Preset` (absent sections: zero gains)."""
-        out = {}
-        for name in CHANNEL_NAMES:
-            c = preset.channel(name)
-            out[name] = Channel(delay=c["delay"], gains=c["gains"], noise=tuple(c["noise"][s] for s in SIGNALS[name]))
-        return cls(**out)
+        return cls.from_sections({name: preset.channel(name) for name in CHANNEL_NAMES})
 
     def sections(self) -> dict[str, dict]:
         """The preset sections (``vestibular``, ``visual``) of the channels (inactive ones too)."""
@@ -151,6 +156,14 @@ def expand_channel_gains(group_gains: np.ndarray, groups) -> np.ndarray:
     vp, vd = expand_gains(g[:, :n], groups)
     sp, sd = expand_gains(g[:, n:], groups)
     return np.ascontiguousarray(np.stack([vp, vd, sp, sd], axis=1))
+
+
+def channel_use(gains: np.ndarray) -> np.ndarray:
+    """(B, 2) int flags: which rows of per-muscle channel gains (B, 4, M) use the vestibular
+    (rows 0–1) and the visual (rows 2–3) channel at all."""
+    g = np.asarray(gains)
+    return np.ascontiguousarray(np.stack([(g[:, 0:2] != 0).any(axis=(1, 2)), (g[:, 2:4] != 0).any(axis=(1, 2))],
+                                         axis=1).astype(np.int64))
 
 
 def noise_parameters(noise: tuple, period: float) -> np.ndarray:

@@ -48,6 +48,7 @@ from geometry_msgs.msg import PointStamped, Vector3Stamped  # noqa: E402
 from sensor_msgs.msg import Imu, JointState  # noqa: E402
 
 from stance_controller import gains as gains_mod  # noqa: E402
+from stance_controller.channels import GAIN_UNITS  # noqa: E402
 
 
 class ControllerConfig:
@@ -86,16 +87,15 @@ class ControllerConfig:
             self.noise_seed = check_seed(values.get("noise_seed", 0))
         except ValueError as exc:
             raise ValueError(f"noise_seed: {exc}") from None
-        from stance_controller.channels import SIGNALS, Channel, Channels
+        from stance_controller.channels import SIGNALS, Channels
 
-        chans = {}
+        sections = {}
         for name in ("vestibular", "visual"):
             sec = {"delay": values.get(f"{name}.delay", pm.CHANNEL_DELAYS[name]),
                    "gains": {g: values.get(f"{name}.gains.{g}", 0.0) for g in gains_mod.GAIN_NAMES},
                    "noise": {sig: values.get(f"{name}.noise.{sig}", 0.0) for sig in SIGNALS[name]}}
-            c = pm.validate_channel(name, sec, per)
-            chans[name] = Channel(delay=c["delay"], gains=c["gains"], noise=tuple(c["noise"][x] for x in SIGNALS[name]))
-        self.channels = Channels(**chans)
+            sections[name] = pm.validate_channel(name, sec, per)
+        self.channels = Channels.from_sections(sections)
         self.noise_cutoff_hz = float(cut)
 
 
@@ -126,11 +126,13 @@ def preset_parameter_values(path: str, model, period: float | None = None) -> di
     return out
 
 
-def channel_parameter_values(preset) -> dict:
-    """The ``vestibular.*`` / ``visual.*`` parameters of a preset (absent sections: zero gains)."""
+def channel_parameter_values(preset=None) -> dict:
+    """The ``vestibular.*`` / ``visual.*`` parameters of a preset (absent sections, or no preset:
+    zero gains, the default delays, no noise)."""
+    from stance_sim.preset import channel_defaults
     out = {}
     for name in ("vestibular", "visual"):
-        c = preset.channel(name)
+        c = channel_defaults(name) if preset is None else preset.channel(name)
         out[f"{name}.delay"] = float(c["delay"])
         out.update({f"{name}.gains.{g}": float(v) for g, v in c["gains"].items()})
         out.update({f"{name}.noise.{sig}": float(v) for sig, v in c["noise"].items()})
@@ -169,9 +171,7 @@ class ControllerNode(Node):
         base.update({f"u_ff.{p}": 0.0 for p in self.model.pair_names})
         base.update({f"gains.{g}": 0.0 for g in gains_mod.GAIN_NAMES})
         base.update({f"objective_posture.{j}": 0.0 for j in JOINT_NAMES})
-        from stance_sim.preset import Preset as _Preset
-        base.update(channel_parameter_values(_Preset(name="zeros", tau_fb=0.04, tau_trans=0.04, initial_posture={},
-                                                     objective_posture={}, gains={})))
+        base.update(channel_parameter_values())
         seed0 = 0
         if preset:
             base.update(preset_parameter_values(preset, self.model))
@@ -183,9 +183,9 @@ class ControllerNode(Node):
                  "visual.noise.head_velocity": "m/s"}
         for name, value in base.items():
             unit = units.get(name, "rad" if name.startswith("objective_posture.") else "1")
-            if name.startswith(("vestibular.gains.kp", "vestibular.gains.kd", "visual.gains.kp", "visual.gains.kd")):
-                unit = {"vestibular.gains.kp": "1/rad", "vestibular.gains.kd": "s/rad", "visual.gains.kp": "1/m",
-                        "visual.gains.kd": "s/m"}[name[:name.index(".gains.") + 9]]
+            channel, _, rest = name.partition(".gains.")
+            if rest:   # vestibular.gains.kp_… / visual.gains.kd_…
+                unit = GAIN_UNITS[channel][0 if rest.startswith("kp") else 1]
             d(name, float(value), ParameterDescriptor(description=f"{name} [{unit}]"))
         d("noise_seed", seed0, ParameterDescriptor(description="seed of the sensory noise, keyed on (seed, tick, muscle)"))
         self.config = ControllerConfig(self._values({}), self.model)  # raises naming the field

@@ -29,6 +29,7 @@ from stance_sim import sensors, tick
 from stance_sim.kernels import jit, stability_increment
 from stance_sim.noise import STREAM_VESTIBULAR, STREAM_VISUAL
 
+from .channels import channel_use
 from .feedback import channel_drive_row, feedback_row, feedback_row_drive, sensed_channel, sensed_row, sensory_parameters
 
 
@@ -254,8 +255,7 @@ def run_rows(plant, u_ff, kp, kd, L0, Ldot0, n_fb: int, n_trans: int, n_ticks: i
         cg = np.zeros((B, 4, M))
     else:
         cg = np.ascontiguousarray(np.broadcast_to(np.asarray(channel_gains, dtype=float), (B, 4, M)))
-    cuse = np.ascontiguousarray(np.stack([(cg[:, 0:2] != 0).any(axis=(1, 2)), (cg[:, 2:4] != 0).any(axis=(1, 2))],
-                                         axis=1).astype(np.int64))
+    cuse = channel_use(cg)
     crefs = np.zeros((B, 2)) if channel_refs is None else \
         np.ascontiguousarray(np.broadcast_to(np.asarray(channel_refs, dtype=float), (B, 2)))
     cdel = np.array([int(channel_ticks[0]), int(channel_ticks[1])], dtype=np.int64)

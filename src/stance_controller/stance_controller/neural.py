@@ -21,7 +21,7 @@ import numpy as np
 
 from stance_sim.timing import ticks
 
-from .channels import STREAMS, noise_parameters
+from .channels import STREAMS, channel_use, noise_parameters
 from .delay import DelayLine
 from .feedback import (U_MAX, U_MIN, feedback_excitation, feedback_excitation_channels, sensed_channel, sensed_row,
                        sensory_parameters)
@@ -85,8 +85,7 @@ class NeuralController:
         if not np.all(np.isfinite(cg)):
             raise ValueError("NeuralController: channel_gains has non-finite values")
         self.channel_gains = cg
-        self.channel_use = np.stack([(cg[:, 0:2] != 0).any(axis=(1, 2)), (cg[:, 2:4] != 0).any(axis=(1, 2))],
-                                    axis=1).astype(np.int64)
+        self.channel_use = channel_use(cg)
         self.channel_refs = np.zeros((B, 2)) if channel_refs is None else \
             np.broadcast_to(np.asarray(channel_refs, dtype=float), (B, 2)).copy()
         self.channel_ticks = tuple(ticks(t, period) for t in channel_delays)
