@@ -320,13 +320,15 @@ class Plant:
 
     # ------------------------------------------------------------------ geometry helpers
     def _posture_qpos(self, q7: np.ndarray, penetration: float) -> np.ndarray:
-        """qpos with the 7 joint angles and both feet flat on the ground (rows of q7)."""
+        """qpos with the 7 joint angles and both feet flat on the ground (rows of q7). Each distinct
+        posture is placed once (a batch of candidates usually shares one)."""
         q7 = np.atleast_2d(np.asarray(q7, dtype=float))
-        out = np.empty((q7.shape[0], self.mj_model.nq))
-        for i, row in enumerate(q7):
+        distinct, row_of = np.unique(q7, axis=0, return_inverse=True)
+        out = np.empty((distinct.shape[0], self.mj_model.nq))
+        for i, row in enumerate(distinct):
             mujoco.mj_resetData(self.mj_model, self._scratch)
             out[i] = self.model.set_posture(self._scratch, row, penetration=penetration)
-        return out
+        return out[np.asarray(row_of).ravel()]
 
     def mt_lengths_at(self, posture: np.ndarray) -> np.ndarray:
         """Musculotendon lengths (B,70) in m with the model placed in each posture (B,7) rad."""
