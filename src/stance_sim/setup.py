@@ -22,6 +22,8 @@ setup(
         ("share/" + PACKAGE + "/models/presets", PRESET_FILES),
     ],
     include_package_data=True,
+    # Reference data read through importlib.resources (stance_sim.sway, stance_sim.emg_reference).
+    package_data={PACKAGE: ["data/*.yaml"]},
     install_requires=["setuptools"],
     zip_safe=True,
     maintainer="stance developers",

@@ -25,96 +25,23 @@ soleus, tib_ant, ercspn, intobl, extobl), so RA1 = intobl (listed first) and RA2
 from __future__ import annotations
 
 import pathlib
-from dataclasses import dataclass
 
 import numpy as np
-import yaml
 
-DATA = pathlib.Path(__file__).resolve().parent / "data"
-DEFAULT_RANGES = DATA / "emg_ranges.yaml"
+from stance_sim.emg_reference import (MEASURED_MUSCLES, MODEL_MUSCLE, EmgRange, EmgRangeError,  # noqa: F401
+                                      deviation, load_emg_reference, shipped_ranges_path)
 
-MEASURED_MUSCLES: tuple[str, ...] = (
-    "biceps_femoris", "medial_gastrocnemius", "lateral_gastrocnemius", "soleus",
-    "tibialis_anterior", "erector_spinae", "rectus_abdominis_1", "rectus_abdominis_2",
-)
-"""Jiang 2016 Table 3 rows, in the paper's order."""
-
-MODEL_MUSCLE: dict[str, str] = {
-    "biceps_femoris": "bifemlh", "medial_gastrocnemius": "med_gas",
-    "lateral_gastrocnemius": "lat_gas", "soleus": "soleus", "tibialis_anterior": "tib_ant",
-    "erector_spinae": "ercspn", "rectus_abdominis_1": "intobl", "rectus_abdominis_2": "extobl",
-}
-"""Measured muscle → model muscle base name (append _r / _l)."""
-
-
-@dataclass(frozen=True)
-class EmgRange:
-    """Reference range [low, high] (fraction of MVC; None = unknown bound) with its source."""
-
-    muscle: str
-    low: float | None
-    high: float | None
-    source_id: str | None = None
-    note: str | None = None
-
-    @property
-    def comparable(self) -> bool:
-        return self.low is not None or self.high is not None
+DEFAULT_RANGES = shipped_ranges_path()
+"""The shipped ranges (``stance_sim/data/emg_ranges.yaml``, read by ``stance_sim.emg_reference``)."""
 
 
 def load_ranges(path: str | pathlib.Path | None = None) -> dict[str, EmgRange]:
-    """Read a ranges YAML (``muscles: {name: {range: [low, high], source_id, note}}``).
+    """Read a ranges YAML (``muscles: {name: {range: [low, high], source_id, note}}``; also the
+    short form ``name: [low, high]``) with :func:`stance_sim.emg_reference.load_emg_reference`.
 
-    Also accepts the short form ``name: [low, high]``. Unknown muscle names and malformed
-    ranges raise ValueError naming the field.
+    Unknown muscle names and malformed ranges raise ValueError (EmgRangeError) naming the field.
     """
-    path = pathlib.Path(path) if path is not None else DEFAULT_RANGES
-    try:
-        with open(path, encoding="utf-8") as f:
-            doc = yaml.safe_load(f) or {}
-    except OSError as exc:
-        raise ValueError(f"{path}: cannot read the EMG ranges file ({exc.strerror or exc})") from exc
-    except (UnicodeDecodeError, yaml.YAMLError) as exc:
-        raise ValueError(f"{path}: not a YAML EMG ranges file ({type(exc).__name__}: "
-                         f"{str(exc).splitlines()[0] if str(exc) else ''})") from exc
-    entries = doc.get("muscles", doc) if isinstance(doc, dict) else None
-    if not isinstance(entries, dict):
-        raise ValueError(f"{path}: expected a mapping 'muscles: {{name: {{range: [low, high]}}}}'")
-    out: dict[str, EmgRange] = {}
-    for name, spec in entries.items():
-        if name in ("units", "source"):
-            continue
-        if name not in MODEL_MUSCLE:
-            raise ValueError(f"{path}: muscles.{name}: unknown muscle (expected one of {', '.join(MEASURED_MUSCLES)})")
-        rng = spec.get("range") if isinstance(spec, dict) else spec
-        if not (isinstance(rng, (list, tuple)) and len(rng) == 2):
-            raise ValueError(f"{path}: muscles.{name}.range: expected [low, high], got {rng!r}")
-        try:
-            lo, hi = (None if v is None else float(v) for v in rng)
-        except (TypeError, ValueError):
-            raise ValueError(f"{path}: muscles.{name}.range: expected numbers, got {rng!r}") from None
-        for v in (lo, hi):
-            if v is not None and not 0.0 <= v <= 1.0:
-                raise ValueError(f"{path}: muscles.{name}.range: {v} is not a fraction of MVC in [0, 1]")
-        if lo is not None and hi is not None and lo > hi:
-            raise ValueError(f"{path}: muscles.{name}.range: low {lo} > high {hi}")
-        meta = spec if isinstance(spec, dict) else {}
-        out[name] = EmgRange(name, lo, hi, meta.get("source_id"), meta.get("note"))
-    return out
-
-
-def deviation(value: np.ndarray | float, low: float | None, high: float | None) -> np.ndarray:
-    """Table 3 deviation: value − low if below low (negative), value − high if above high
-    (positive), 0 otherwise; an unknown (None) bound is not checked; nan when both are unknown."""
-    v = np.asarray(value, dtype=float)
-    out = np.zeros_like(v)
-    if low is not None:
-        out = np.where(v < low, v - low, out)
-    if high is not None:
-        out = np.where(v > high, v - high, out)
-    if low is None and high is None:
-        out = np.full_like(v, np.nan)
-    return out
+    return load_emg_reference(path)
 
 
 def muscle_indices(muscle_names: list[str], side: str = "r") -> dict[str, int]:

@@ -104,7 +104,7 @@ def _joint_arguments(ap: argparse.ArgumentParser) -> None:
     g.add_argument("--validate-top", type=int, default=4, help="candidates validated")
     g.add_argument("--wall-budget", type=float, default=None,
                    help="minutes; stop after the generation that passes it (continue with --resume)")
-    g.add_argument("--emg-ranges", default=None, help="EMG range YAML (default: the evaluator's data file)")
+    g.add_argument("--emg-ranges", default=None, help="EMG range YAML (default: the shipped stance_sim/data/emg_ranges.yaml)")
     g.add_argument("--preset-name", default=None, help="default opt_joint_<label>_seed<seed>")
     g.add_argument("--no-preset", action="store_true", help="write no preset")
     g.add_argument("--channels", nargs="*", choices=("vestibular", "visual"), default=(),
