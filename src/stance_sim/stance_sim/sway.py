@@ -6,7 +6,7 @@ over 60-s trials. A simulated CoP AP series (m, + anterior, world frame x) goes 
 steps here:
 
 1. checked: 1-D, finite, strictly increasing and uniformly sampled (any rate ≥ 20 Hz whose ratio
-   to 100 Hz is p/q with q ≤ 1000, e.g. 1 kHz from the 1-ms control tick);
+   to 100 Hz is p/q with q ≤ 100, e.g. 1 kHz from the 1-ms control tick);
 2. resampled to 100 Hz with an anti-aliasing polyphase FIR (``scipy.signal.resample_poly``,
    Kaiser window; the series is extended by odd reflection at both ends first, so the ends
    carry no padding transient);
@@ -21,7 +21,8 @@ steps here:
    - ``mfreq_hz = Σ_B f P / Σ_B P``, ``f95_hz`` = the lowest f in B with Σ_{B, ≤ f} P ≥ 0.95 Σ_B P,
    - ``low_frac = Σ_{B, f ≤ 0.5 Hz} P / Σ_B P``.
 
-   The spectral measures are nan when the window holds no power in B (a constant CoP).
+   The spectral measures are nan when the window holds no power in B or its std is below
+   :data:`STILL_M` (a constant CoP, up to rounding).
 
 A window shorter than :data:`MIN_WINDOW_S` is refused (the periodogram's resolution is 1/T).
 The human comparison (:func:`inside_human_range`, :func:`human_distance`) uses the table's
@@ -58,6 +59,8 @@ MIN_RATE_HZ = 20.0
 """Lowest input rate (Hz): the 10-Hz band must be sampled."""
 UNIFORM_RTOL = 0.01
 """Largest deviation of a sampling interval from the median, relative to it."""
+STILL_M = 1e-12
+"""A window whose CoP AP std is below this (m: rounding of a constant) has no spectrum."""
 MEASURES: tuple[str, ...] = ("rms_mm", "range_mm", "mvelo_mm_s", "mfreq_hz", "f95_hz", "low_frac")
 """The six measures, in the human table's order."""
 HUMAN_SWAY_FILE = "human_sway_bds.yaml"
@@ -100,9 +103,9 @@ def _check_series(t: np.ndarray, x: np.ndarray, name: str) -> tuple[np.ndarray, 
 
 def _to_100hz(x: np.ndarray, rate: float) -> np.ndarray:
     """x (uniform at ``rate`` Hz, first sample at t0) → samples at t0 + k/100 s, k = 0, 1, …"""
-    ratio = Fraction(FS_HZ / rate).limit_denominator(1000)
-    if abs(float(ratio) * rate - FS_HZ) > 1e-4 * FS_HZ:
-        raise ValueError(f"t: sampling rate {rate:g} Hz is not p/q × 100 Hz with q ≤ 1000; "
+    ratio = Fraction(FS_HZ / rate).limit_denominator(100)
+    if abs(float(ratio) * rate - FS_HZ) > 1e-6 * FS_HZ:
+        raise ValueError(f"t: sampling rate {rate:g} Hz is not p/q × 100 Hz with q ≤ 100; "
                          "interpolate onto a uniform grid at a rate such as 1000 Hz first")
     up, down = ratio.numerator, ratio.denominator
     if up == down:
@@ -157,7 +160,7 @@ def _spectral(x: np.ndarray) -> dict[str, float]:
     band = (f >= BAND_HZ[0] - 1e-12) & (f <= BAND_HZ[1] + 1e-12)
     fb, pb = f[band], p[band]
     total = float(pb.sum())
-    if not total > 0.0:
+    if not (total > 0.0 and np.std(x) > STILL_M):
         return {"mfreq_hz": math.nan, "f95_hz": math.nan, "low_frac": math.nan}
     cum = np.cumsum(pb)
     i95 = min(int(np.searchsorted(cum, F95_SHARE * cum[-1], side="left")), fb.size - 1)
