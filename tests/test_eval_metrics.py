@@ -170,3 +170,22 @@ def test_shipped_emg_ranges_are_sourced():
         if r.comparable:   # every shipped number has a quoted source
             assert ref[r.source_id]["quote"]
     assert ranges["soleus"].high == pytest.approx(0.05) and ranges["soleus"].low is None
+
+
+def test_human_sway_uses_10_70_s_when_covered_else_the_analysis_window():
+    from stance_eval import human_sway
+    t = _t(80.0, 1000.0)
+    com = 0.003 * np.sin(2 * np.pi * 0.25 * t)
+    cop = 1.25 * com + 0.002 * np.where(t < 10.0, 1.0, 0.0)          # a step before 10 s only
+    hs = human_sway.human_sway_metrics(t, com, cop, (30.0, 60.0))
+    assert hs["computed"] and hs["window_s"] == [10.0, 70.0] and "60 s" in hs["window_rule"]
+    assert hs["measures"]["range_mm"] == pytest.approx(2 * 3.75, rel=1e-3)
+    assert hs["cop_com_range_ratio"] == pytest.approx(1.25, rel=1e-3)
+    assert hs["cop_com_range_ratio_human"]["value"] == pytest.approx(20.48 / 17.36)
+    short = human_sway.human_sway_metrics(t[:40001], com[:40001], cop[:40001], (30.0, 40.0))
+    assert short["window_s"] == [30.0, 40.0] and short["computed"]
+    holes = np.delete(np.arange(t.size), np.arange(20000, 20050))      # 50 lost ticks at 20 s
+    gappy = human_sway.human_sway_metrics(t[holes], com[holes], cop[holes], (30.0, 60.0))
+    assert gappy["interpolated_holes"] and gappy["measures"]["range_mm"] == pytest.approx(7.5, rel=1e-3)
+    tiny = human_sway.human_sway_metrics(t[:5001], com[:5001], cop[:5001], (0.0, 5.0))
+    assert tiny["computed"] is False and "at least 10 s" in tiny["reason"]

@@ -71,6 +71,14 @@ def test_report_command_writes_files(tmp_path):
     assert "12.00" in md                                                   # this run's CoP AP range in mm
     assert "-0.579" in md                                                  # paper hip-ankle at 2.07
     assert "Panzer 1995's ranges" in md
+    hs = m["sway_human"]                                                   # 10-s analysis window: 2–12 s
+    assert hs["computed"] and hs["window_s"] == [2.0, 12.0] and hs["window_length_s"] == 10.0
+    assert hs["measures"]["rms_mm"] == pytest.approx(6.0 / np.sqrt(2), rel=1e-3)
+    assert hs["measures"]["mvelo_mm_s"] == pytest.approx(4 * 6.0 * 0.5, rel=1e-3)
+    assert hs["cop_com_range_ratio"] == pytest.approx(3.0, rel=1e-3)
+    assert hs["inside"]["range_mm"] is False and hs["inside"]["rms_mm"] is True
+    assert "## Sway against human data" in md and "2.61 – 4.07 – 6.45" in md and "(10 s;" in md
+    assert "BDS (Santos & Duarte 2016" in md and "≈ 1.18" in md
 
 
 def test_metrics_command_prints_strict_json(tmp_path):

@@ -10,7 +10,7 @@ import pathlib
 
 import numpy as np
 
-from . import emg, metrics
+from . import emg, human_sway, metrics
 from .bagio import StanceRecording
 
 
@@ -22,7 +22,9 @@ def _on(t: np.ndarray, stream) -> np.ndarray:
 def evaluate(rec: StanceRecording, window: tuple[float, float] | None = metrics.DEFAULT_WINDOW,
              emg_ranges: str | pathlib.Path | dict | None = None, side: str = "r") -> dict:
     """Metrics dict (JSON-ready, SI units): sway, com height, phase portrait, spectrum,
-    joint correlations (side 'r', 'l' or 'both'), EMG comparison, and the episode status."""
+    joint correlations (side 'r', 'l' or 'both'), EMG comparison, and the episode status;
+    ``sway_human``: the AP CoP sway against the human BDS table (:mod:`.human_sway`, in the
+    table's units: mm, mm/s, Hz)."""
     com = rec.require("com")
     t = com.t
     cop = _on(t, rec.require("cop"))
@@ -33,6 +35,7 @@ def evaluate(rec: StanceRecording, window: tuple[float, float] | None = metrics.
     out["status"] = {"failed": fail is not None, "fail_time_s": None if fail is None else fail["t"],
                      "fail_reason": None if fail is None else fail["message"]}
     out["sway"] = metrics.sway_metrics(t, com.values, cop, window, com_vel=com_vel)
+    out["sway_human"] = human_sway.human_sway_metrics(t, com.values[:, 0], cop[:, 0], out["sway"]["window"]["used"])
     mask, _w = metrics.window_mask(t, window, min_samples=16)
     if rec.joints is not None and len(rec.joints.t) > 1:
         q = _on(t, rec.joints)[mask]

@@ -2,7 +2,8 @@
 
 Writes into ``out``: report.md, metrics.json, activations.png (Fig 5 analogue), sway.png
 (Figs 6–7), phase_portrait.png (Fig 8), cop_spectrum.png. Lengths in the tables are mm,
-as in the paper's Table 4; everything in metrics.json is SI.
+as in the paper's Table 4; everything in metrics.json is SI except ``sway_human``, which keeps
+the human table's measure names and units (mm, mm/s, Hz).
 """
 from __future__ import annotations
 
@@ -155,6 +156,7 @@ def render_markdown(res: dict, figures: list[str], paper_uff: float = 2.07) -> s
     L.append(f"| CoP AP mean frequency (Hz, 0–5 Hz) | {_fmt(sp['mean_hz'], 3)} | power-weighted AP/ML: {bf['mean']} ± {bf['sd']} (BDS), {pf['mean']} ± {pf['sd']} (PDS) |")
     L.append(f"| CoP AP peak frequency (Hz) | {_fmt(sp['peak_hz'], 3)} | — |")
     L += ["", "![CoP spectrum](cop_spectrum.png)", ""]
+    L += human_sway_lines(res["sway_human"]) if res.get("sway_human") else []
     pp = s["phase_portrait"]
     L += ["## Phase portrait (Fig 8 analogue)", "",
           f"Class: **{pp['kind']}** (peak-to-peak CoM AP per quarter of the window: "
@@ -203,8 +205,40 @@ def render_markdown(res: dict, figures: list[str], paper_uff: float = 2.07) -> s
                 "pds_cop_mean_speed_young_eo_rigid", "okada_fujiwara_soleus_natural_stance"):
         e = hum[hid]
         L.append(f"- `{hid}`: {e['source']['citation']} — found in {e['found_in']}.")
+    if res.get("sway_human"):
+        L.append(f"- Human sway table: {res['sway_human']['source']} — shipped as stance_sim/data/human_sway_bds.yaml "
+                 "with its definitions.")
     L.append("- Paper values: Jiang et al. 2016, PLoS ONE 11(9):e0163212, Tables 3–5 and Fig 8 text.")
     return "\n".join(L) + "\n"
+
+
+_HUMAN_SWAY_ROWS = (("rms_mm", "CoP AP RMS (mm)", 2), ("range_mm", "CoP AP range (mm)", 1),
+                    ("mvelo_mm_s", "CoP AP mean speed (mm/s)", 2), ("mfreq_hz", "CoP AP mean frequency (Hz)", 3),
+                    ("f95_hz", "CoP AP 95 % power frequency (Hz)", 3), ("low_frac", "share of power below 0.5 Hz", 3))
+
+
+def human_sway_lines(hs: dict) -> list[str]:
+    """Markdown of the "Sway against human data" section for ``metrics.json``'s ``sway_human``."""
+    L = ["## Sway against human data", "",
+         f"Human: {hs['source']} (one value per trial; p10–p50–p90 over the {hs['n_trials']} trials). "
+         "Processed as the human data were (`stance_sim.sway`): CoP AP resampled to 100 Hz, 10 Hz low-pass "
+         "(4th-order Butterworth, zero phase), mean removed; spectra from the Hann-windowed periodogram over "
+         f"0.05–5 Hz. Window {hs['window_rule']}.", ""]
+    if not hs.get("computed"):
+        return L + [f"Not computed: {hs['reason']}", ""]
+    L += ["| measure | this run | human p10 – p50 – p90 | inside p10–p90 |", "|---|---|---|---|"]
+    for key, label, nd in _HUMAN_SWAY_ROWS:
+        h = hs["human"][key]
+        L.append(f"| {label} | {_fmt(hs['measures'][key], nd)} | {h['p10']:g} – {h['p50']:g} – {h['p90']:g} | "
+                 f"{'yes' if hs['inside'][key] else '**no**'} |")
+    hr = hs["cop_com_range_ratio_human"]
+    L.append(f"| CoP AP range / CoM AP range | {_fmt(hs['cop_com_range_ratio'], 2)} | ≈ {hr['value']:.2f} "
+             f"({hr['cop_range_mm']:g} / {hr['com_range_mm']:g} mm, group means, Warnica 2014, n={hr['n_subjects']}) | — |")
+    n_in = sum(hs["inside"].values())
+    L += ["", f"{n_in} of {len(hs['inside'])} measures inside the human 10th–90th percentiles; distance from that "
+          f"box (Σ of squared log-space excess in interval widths, 0 inside) = {_fmt(hs['human_distance'], 3)}."
+          + (" CoM/CoP linearly interpolated over lost ticks first." if hs.get("interpolated_holes") else ""), ""]
+    return L
 
 
 def robustness_files(source: str | pathlib.Path) -> list[pathlib.Path]:

@@ -129,7 +129,7 @@ def _window_mask(t100: np.ndarray, window: tuple[float, float] | None) -> np.nda
             raise ValueError(f"window: expected (t0, t1) in s, got {window!r}") from None
         if not (math.isfinite(w0) and math.isfinite(w1) and w1 > w0):
             raise ValueError(f"window: expected finite t0 < t1, got {window!r}")
-        tol = 0.5 / FS_HZ
+        tol = 1.5 / FS_HZ       # the 100-Hz grid may end up to one sample before the data
         if w0 < t100[0] - tol or w1 > t100[-1] + tol:
             raise ValueError(f"window: {w0:g}–{w1:g} s is not inside the data ({t100[0]:g}–{t100[-1]:g} s)")
         mask = (t100 >= w0 - 1e-9) & (t100 <= w1 + 1e-9)
