@@ -61,13 +61,16 @@ class PoolBackend:
 class EpisodeEvaluator:
     """``evaluate(spec) -> EpisodeRows`` for a fixed EpisodeConfig, through any backend.
 
-    Counts the episodes it ran (``episodes``) for throughput reports.
+    Counts the episodes it ran (``episodes``) for throughput reports. ``sway_window`` (t1, t2) s
+    asks for the sway block (``EpisodeRows.sway``, :mod:`stance_optimizer.trace_measures`),
+    computed where the episodes run.
     """
 
-    def __init__(self, backend: RowBackend, config: Any, muscle_set: str = "gait2392") -> None:
+    def __init__(self, backend: RowBackend, config: Any, muscle_set: str = "gait2392",
+                 sway_window: tuple[float, float] | None = None) -> None:
         self.backend = backend
         self.config = config
-        self.header = pack_episode_header(config, muscle_set)
+        self.header = pack_episode_header(config, muscle_set, sway_window=sway_window)
         self.episodes = 0
 
     def __call__(self, spec: Any) -> EpisodeRows:

@@ -224,6 +224,11 @@ def logit(c: np.ndarray) -> np.ndarray:
     return np.log(c) - np.log1p(-c)
 
 
+def logit_uff(seed_uff: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """(λ, 35) u_ff of the ``logit`` parametrisation: sigmoid(logit(seed) + z), always in (0, 1)."""
+    return sigmoid(logit(seed_uff)[None, :] + np.atleast_2d(z))
+
+
 def hold_sum_squares(u: np.ndarray, weights: np.ndarray, target: float) -> np.ndarray:
     """Scale each row of ``u`` (λ, 35) so that Σ weights·u² = ``target``, values capped at 1.
 
@@ -304,7 +309,7 @@ class JointParametrisation:
         X = np.atleast_2d(np.asarray(X, dtype=float))
         z = X[:, :N_PAIRS]
         if self.uff_param == "logit":
-            return sigmoid(logit(self.problem.seed_uff)[None, :] + z)
+            return logit_uff(self.problem.seed_uff, z)
         return np.clip(self.problem.seed_uff[None, :] + z, 0.0, 1.0)
 
     def to_controller(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -22,11 +22,16 @@ limit forces (−1 = the model card's enabled ones, 0 = none, 1 = all of the car
 [12:19] strength (factor on every F0), noise seed (−1 = None), sensory_noise (× L0),
 sensory_velocity_noise (× V_max), motor_noise, motor_noise_mode (0 = additive,
 1 = multiplicative), noise_cutoff_hz; [19:25] vestibular_delay s, visual_delay s,
-vestibular_noise rad, vestibular_rate_noise rad/s, visual_noise m, visual_velocity_noise m/s.
+vestibular_noise rad, vestibular_rate_noise rad/s, visual_noise m, visual_velocity_noise m/s;
+optionally (H = 28) [25:28] = sway flag (1 = append the sway block to every result row), sway
+window t1 s, t2 s (see :func:`pack_episode_header`'s ``sway_window``).
 Pushes and ground shifts are not transported.
 
 Episode result layout (R = 81): t_fail s, failed (0/1), j_fail, j_stability rad·s,
-mean_activation (70; nan without a window), final_posture (7, rad). The failure reasons
+mean_activation (70; nan without a window), final_posture (7, rad); with the header's sway flag
+(R = 89) [81:89] = the sway block of :mod:`stance_optimizer.trace_measures` over the header's
+window, computed from the episode's CoM/CoP trace where it runs: cop_p2p_mm, rms_mm, range_mm,
+mvelo_mm_s, mfreq_hz, f95_hz, low_frac, range_ratio (nan for a row that fell). The failure reasons
 (strings, '' while standing) travel beside the array (see :mod:`stance_optimizer.ros_wire`).
 
 A kernel returns either the result array or ``(array, per-row strings)``.
@@ -48,12 +53,17 @@ N_CHANNEL_GAINS = 36
 EPISODE_P_CHANNELS = EPISODE_P + N_CHANNEL_GAINS
 EPISODE_H = 25
 _EPISODE_H_V1 = 19
+#: header with the sway block request appended ([25] flag, [26:28] window t1, t2 s)
+EPISODE_H_SWAY = EPISODE_H + 3
 #: EpisodeConfig fields carried in header[12:19] as plain floats (seed and mode are coded)
 _NOISE_FIELDS = ("sensory_noise", "sensory_velocity_noise", "motor_noise")
 #: EpisodeConfig fields of the channels, header[19:25]
 _CHANNEL_FIELDS = ("vestibular_delay", "visual_delay", "vestibular_noise", "vestibular_rate_noise", "visual_noise",
                    "visual_velocity_noise")
 EPISODE_R = 4 + N_MUSCLES + N_JOINTS
+#: result width with the sway block (stance_optimizer.trace_measures.COLUMNS) appended
+N_SWAY = 8
+EPISODE_R_SWAY = EPISODE_R + N_SWAY
 from stance_sim.contract import MUSCLE_SETS, TENDONS  # noqa: E402  (header codes = their positions)
 
 
@@ -118,8 +128,10 @@ def mask_spheres(code: float, sphere_names: Any) -> tuple[str, ...] | None:
     return tuple(n for i, n in enumerate(sphere_names) if c >> i & 1)
 
 
-def pack_episode_header(config: Any, muscle_set: str = "gait2392", sphere_names: Any = None) -> np.ndarray:
-    """Pack an ``EpisodeConfig`` (plus the model's muscle set) into the (19,) header."""
+def pack_episode_header(config: Any, muscle_set: str = "gait2392", sphere_names: Any = None,
+                        sway_window: tuple[float, float] | None = None) -> np.ndarray:
+    """Pack an ``EpisodeConfig`` (plus the model's muscle set) into the (25,) header; with
+    ``sway_window`` (t1, t2) s the (28,) header that asks for the sway result block."""
     from stance_sim.noise import MOTOR_MODES
     if config.tendon not in TENDONS:
         raise ValueError(f"EpisodeConfig.tendon must be one of {TENDONS}, got {config.tendon!r}")
@@ -136,6 +148,12 @@ def pack_episode_header(config: Any, muscle_set: str = "gait2392", sphere_names:
     mode = getattr(config, "motor_noise_mode", "additive")
     w = config.activation_window
     t1, t2 = (math.nan, math.nan) if w is None else (float(w[0]), float(w[1]))
+    sway: list[float] = []
+    if sway_window is not None:
+        s1, s2 = (float(v) for v in sway_window)
+        if not (0.0 <= s1 < s2 <= config.duration):
+            raise ValueError(f"sway_window {sway_window} must satisfy 0 <= t1 < t2 <= duration ({config.duration} s)")
+        sway = [1.0, s1, s2]
     return np.array([config.duration, config.dt, config.control_period, config.tau_fb, config.tau_trans,
                      TENDONS.index(config.tendon), t1, t2, float(bool(config.stop_on_failure)),
                      MUSCLE_SETS.index(muscle_set),
@@ -144,7 +162,7 @@ def pack_episode_header(config: Any, muscle_set: str = "gait2392", sphere_names:
                      float(getattr(config, "strength", 1.0)), -1.0 if seed is None else float(seed),
                      *(float(getattr(config, n, 0.0)) for n in _NOISE_FIELDS), float(MOTOR_MODES.index(mode)),
                      float(getattr(config, "noise_cutoff_hz", 0.0)),
-                     *(float(getattr(config, n)) for n in _CHANNEL_FIELDS)], dtype=float)
+                     *(float(getattr(config, n)) for n in _CHANNEL_FIELDS), *sway], dtype=float)
 
 
 def unpack_episode_header(header: np.ndarray) -> tuple[dict[str, Any], str]:
@@ -155,8 +173,8 @@ def unpack_episode_header(header: np.ndarray) -> tuple[dict[str, Any], str]:
     """
     from stance_sim.noise import MOTOR_MODES
     h = np.asarray(header, dtype=float)
-    if h.shape not in ((EPISODE_H,), (_EPISODE_H_V1,)):
-        raise ValueError(f"episode header has shape {h.shape}, expected ({EPISODE_H},)")
+    if h.shape not in ((EPISODE_H,), (_EPISODE_H_V1,), (EPISODE_H_SWAY,)):
+        raise ValueError(f"episode header has shape {h.shape}, expected ({EPISODE_H},) or ({EPISODE_H_SWAY},)")
     window = None if math.isnan(h[6]) else (float(h[6]), float(h[7]))
     kw = dict(duration=float(h[0]), dt=float(h[1]), control_period=float(h[2]), tau_fb=float(h[3]),
               tau_trans=float(h[4]), tendon=TENDONS[int(h[5])], activation_window=window,
@@ -165,21 +183,32 @@ def unpack_episode_header(header: np.ndarray) -> tuple[dict[str, Any], str]:
               strength=float(h[12]), seed=None if h[13] < 0 else int(h[13]),
               **{n: float(v) for n, v in zip(_NOISE_FIELDS, h[14:17])},
               motor_noise_mode=MOTOR_MODES[int(h[17])], noise_cutoff_hz=float(h[18]))
-    if h.shape[0] == EPISODE_H:
+    if h.shape[0] >= EPISODE_H:
         kw.update({n: float(v) for n, v in zip(_CHANNEL_FIELDS, h[19:25])})
     return kw, MUSCLE_SETS[int(h[9])]
 
 
-def pack_episode_results(result: Any) -> np.ndarray:
-    """Pack an ``EpisodeResult`` into (B, 81) rows (reasons: ``list(result.fail_reason)``)."""
+def header_sway_window(header: np.ndarray) -> tuple[float, float] | None:
+    """The sway window (t1, t2) s a header asks for, or None (no sway block)."""
+    h = np.asarray(header, dtype=float)
+    if h.shape[0] == EPISODE_H_SWAY and h[EPISODE_H] == 1.0:
+        return float(h[EPISODE_H + 1]), float(h[EPISODE_H + 2])
+    return None
+
+
+def pack_episode_results(result: Any, sway: np.ndarray | None = None) -> np.ndarray:
+    """Pack an ``EpisodeResult`` into (B, 81) rows (reasons: ``list(result.fail_reason)``);
+    ``sway`` (B, 8) appends the sway block (B, 89)."""
     t = np.asarray(result.t_fail, dtype=float)
     b = t.shape[0]
     codes = np.array([1.0 if r else 0.0 for r in result.fail_reason], dtype=float)
     ma = (np.full((b, N_MUSCLES), np.nan) if result.mean_activation is None
           else np.asarray(result.mean_activation, dtype=float))
-    return np.concatenate([t[:, None], codes[:, None], np.asarray(result.j_fail, dtype=float)[:, None],
-                           np.asarray(result.j_stability, dtype=float)[:, None], ma,
-                           np.asarray(result.final_posture, dtype=float)], axis=1)
+    parts = [t[:, None], codes[:, None], np.asarray(result.j_fail, dtype=float)[:, None],
+             np.asarray(result.j_stability, dtype=float)[:, None], ma, np.asarray(result.final_posture, dtype=float)]
+    if sway is not None:
+        parts.append(np.asarray(sway, dtype=float).reshape(b, N_SWAY))
+    return np.concatenate(parts, axis=1)
 
 
 @dataclasses.dataclass
@@ -192,19 +221,23 @@ class EpisodeRows:
     j_stability: np.ndarray
     mean_activation: np.ndarray
     final_posture: np.ndarray
+    #: (B, 8) sway block (stance_optimizer.trace_measures.COLUMNS) or None when not asked for
+    sway: np.ndarray | None = None
 
 
 def unpack_episode_results(res: np.ndarray, reasons: list[str] | None = None) -> EpisodeRows:
     """Inverse of :func:`pack_episode_results` (``reasons``: the per-row strings)."""
     res = np.atleast_2d(np.asarray(res, dtype=float))
-    if res.shape[1] != EPISODE_R:
-        raise ValueError(f"episode results have {res.shape[1]} columns, expected {EPISODE_R}")
+    if res.shape[1] not in (EPISODE_R, EPISODE_R_SWAY):
+        raise ValueError(f"episode results have {res.shape[1]} columns, expected {EPISODE_R} (or {EPISODE_R_SWAY} "
+                         "with the sway block)")
     if reasons is None:
         reasons = ["failed" if c else "" for c in res[:, 1]]
     if len(reasons) != res.shape[0]:
         raise ValueError(f"{len(reasons)} failure reasons for {res.shape[0]} result rows")
     return EpisodeRows(res[:, 0].copy(), list(reasons), res[:, 2].copy(), res[:, 3].copy(),
-                       res[:, 4:4 + N_MUSCLES].copy(), res[:, 4 + N_MUSCLES:].copy())
+                       res[:, 4:4 + N_MUSCLES].copy(), res[:, 4 + N_MUSCLES:EPISODE_R].copy(),
+                       res[:, EPISODE_R:].copy() if res.shape[1] == EPISODE_R_SWAY else None)
 
 
 class EpisodeKernel:
@@ -229,8 +262,15 @@ class EpisodeKernel:
         model = self.model(muscle_set)
         kw["failure_spheres"] = mask_spheres(kw.pop("failure_spheres_code"), model.spheres.names)
         spec = EpisodeSpec(**unpack_episode_rows(rows))
-        result = run_episodes(model, spec, EpisodeConfig(**kw), nthread=self.nthread)
-        return pack_episode_results(result), [str(r) for r in result.fail_reason]
+        config = EpisodeConfig(**kw)
+        window = header_sway_window(header)
+        result = run_episodes(model, spec, config, nthread=self.nthread, trace=window is not None)
+        sway = None
+        if window is not None:
+            from .trace_measures import trace_measures
+            sway = trace_measures(result.extra["trace"], np.asarray(result.t_fail, float), config.control_period,
+                                  window)
+        return pack_episode_results(result, sway), [str(r) for r in result.fail_reason]
 
 
 def analytic_kernel(header: np.ndarray, rows: np.ndarray) -> np.ndarray:
