@@ -1,5 +1,6 @@
 """``stance-optimize posture|uff|gains|all|joint``: the variable-design pipeline from the command line.
 ``stance-optimize robustness PRESET``: a preset's survival map (see robustness_cli.py).
+``stance-optimize robust``: the robust design over an ensemble of conditions (see robust_cli.py).
 
 --workers N starts N local episode-worker processes and spreads episodes over every worker on
 the ROS domain (0 = direct mode in this process). --backend dask --scheduler ADDRESS sends the
@@ -32,25 +33,7 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--out", default=None, help="run folder (default runs/<date>-<stage>)")
     ap.add_argument("--resume", action="store_true", help="continue from the run folder's checkpoints")
     ap.add_argument("--seed", type=int, default=1, help="CMA-ES seed (positive)")
-    ap.add_argument("--workers", type=int, default=0, help="local worker processes (0 = direct mode)")
-    ap.add_argument("--worker-timeout", type=float, default=600.0, help="s before a silent request is re-sent")
-    ap.add_argument("--backend", choices=("auto", "direct", "ros", "dask", "graph"), default="auto",
-                    help="where episodes run: auto = ros with --workers > 0, else direct; dask = "
-                         "dask.distributed workers at --scheduler (optional extra); graph = live node "
-                         "graphs driven through parameter and Trigger services (--graphs N)")
-    ap.add_argument("--scheduler", default=None,
-                    help="dask scheduler address (tcp://HOST:8786); without it --backend dask starts a "
-                         "local cluster of max(--workers, 1) worker processes")
-    ap.add_argument("--graphs", type=int, default=2,
-                    help="--backend graph: local graphs (plant + controller processes, one namespace each)")
-    ap.add_argument("--graph-controller", default="neural",
-                    help="--backend graph: 'neural', or the command of your own controller node that "
-                         "keeps the contract (docs/own-controller.md)")
-    ap.add_argument("--graph-controller-node", default="stance_controller",
-                    help="--backend graph: the controller's node name (its parameter services)")
-    ap.add_argument("--nthread", type=int, default=None, help="threads of the batched plant")
-    ap.add_argument("--model", default=None, help="model card (default models/stance70.yaml)")
-    ap.add_argument("--muscle-set", default="gait2392", choices=MUSCLE_SETS)
+    backend_arguments(ap)
     ap.add_argument("--quiet", action="store_true")
     g = ap.add_argument_group("posture")
     g.add_argument("--w-static", type=float, default=1e4, help="Eq 6 weight of J_static, 1/m² (paper 1e4)")
@@ -79,6 +62,30 @@ def _parser() -> argparse.ArgumentParser:
     g.add_argument("--preset-dir", default="models/presets")
     _joint_arguments(ap)
     return ap
+
+
+def backend_arguments(ap: argparse.ArgumentParser) -> None:
+    """Where episodes run (--workers, --backend, --scheduler, --graphs …) and the model; shared by
+    the stages and ``stance-optimize robust``."""
+    ap.add_argument("--workers", type=int, default=0, help="local worker processes (0 = direct mode)")
+    ap.add_argument("--worker-timeout", type=float, default=600.0, help="s before a silent request is re-sent")
+    ap.add_argument("--backend", choices=("auto", "direct", "ros", "dask", "graph"), default="auto",
+                    help="where episodes run: auto = ros with --workers > 0, else direct; dask = "
+                         "dask.distributed workers at --scheduler (optional extra); graph = live node "
+                         "graphs driven through parameter and Trigger services (--graphs N)")
+    ap.add_argument("--scheduler", default=None,
+                    help="dask scheduler address (tcp://HOST:8786); without it --backend dask starts a "
+                         "local cluster of max(--workers, 1) worker processes")
+    ap.add_argument("--graphs", type=int, default=2,
+                    help="--backend graph: local graphs (plant + controller processes, one namespace each)")
+    ap.add_argument("--graph-controller", default="neural",
+                    help="--backend graph: 'neural', or the command of your own controller node that "
+                         "keeps the contract (docs/own-controller.md)")
+    ap.add_argument("--graph-controller-node", default="stance_controller",
+                    help="--backend graph: the controller's node name (its parameter services)")
+    ap.add_argument("--nthread", type=int, default=None, help="threads of the batched plant")
+    ap.add_argument("--model", default=None, help="model card (default models/stance70.yaml)")
+    ap.add_argument("--muscle-set", default="gait2392", choices=MUSCLE_SETS)
 
 
 def _joint_arguments(ap: argparse.ArgumentParser) -> None:
@@ -244,6 +251,9 @@ def main(argv: list[str] | None = None) -> int:
     if argv[:1] == ["robustness"]:  # survival maps: their own options (robustness_cli.py)
         from .robustness_cli import main as robustness_main
         return robustness_main(argv[1:])
+    if argv[:1] == ["robust"]:  # the robust design: its own options (robust_cli.py)
+        from .robust_cli import main as robust_main
+        return robust_main(argv[1:])
     args = _parser().parse_args(argv)
     run = pathlib.Path(args.out or f"runs/{_dt.date.today().isoformat()}-{args.stage}")
     run.mkdir(parents=True, exist_ok=True)

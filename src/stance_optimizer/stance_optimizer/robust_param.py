@@ -72,6 +72,7 @@ class RobustSeed:
     command_tau: float = 0.0
     integral_limit: float = 0.2
     force_delay: float = 0.04
+    pair_names: Sequence[str] = ()
 
     @classmethod
     def from_preset(cls, preset: Any, model: Any, noise: NoiseProfile | None = None) -> "RobustSeed":
@@ -93,7 +94,7 @@ class RobustSeed:
                    uff_pairs=preset.u_ff_array(list(model.pair_names)), pair_index=np.asarray(model.pair_index),
                    groups=list(model.groups), timing=timing, noise=noise, ki=ki, kf=kf,
                    command_tau=float(cf.get("tau", 0.0)), integral_limit=float(ig.get("limit", 0.2)),
-                   force_delay=float(ff.get("delay", 0.04)))
+                   force_delay=float(ff.get("delay", 0.04)), pair_names=list(model.pair_names))
 
     @property
     def active_channels(self) -> tuple[int, ...]:
