@@ -1,0 +1,275 @@
+"""Robust design: x = 0 is the seed preset under every condition, the aggregation math, the sway
+result block, a tiny `stance-optimize robust` run killed with SIGKILL and resumed bit-identically,
+direct = ROS workers, and the written preset replaying its recorded T_fail."""
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from proc_util import kill_when
+
+from stance_optimizer import checkpoint
+from stance_optimizer import kernels as K
+from stance_optimizer.evaluators import DirectBackend, EpisodeEvaluator
+from stance_optimizer.robust_design import (RobustSettings, RobustStage, human_sway_term, limit_cycle_term,
+                                            robust_objective, run_robust)
+from stance_optimizer.robust_ensemble import (CORNERS, NINE_CELLS, Condition, NoiseProfile, aggregate,
+                                              parse_aggregate, parse_condition, product_conditions, shortfall)
+from stance_optimizer.robust_param import RobustParametrisation, RobustSeed, check_pathway_fields
+
+REPO = pathlib.Path(__file__).resolve().parents[1]
+CONDS = (parse_condition("1.0:0"), parse_condition("0.8:20"), parse_condition("0.9:10"))
+
+
+@pytest.fixture(scope="module")
+def model():
+    from stance_sim.model import load_model
+    return load_model()
+
+
+def _preset(model, name="default"):
+    from stance_controller.preset import load_preset, resolve_preset
+    return load_preset(resolve_preset(name), pair_names=list(model.pair_names))
+
+
+def _episodes(backend):
+    return lambda cfg, window=None: EpisodeEvaluator(backend, cfg, sway_window=window)
+
+
+def test_conditions_parse_and_product():
+    assert parse_condition("0.8:20") == Condition(0.8, 0.02, None)
+    assert parse_condition("0.9:10:3") == Condition(0.9, 0.01, 3)
+    assert len(NINE_CELLS) == 9 and len(CORNERS) == 5 and set(CORNERS) <= set(NINE_CELLS)
+    p = product_conditions((1.0, 0.8), (0.0, 20.0), 2)
+    assert len(p) == 8 and {c.seed for c in p} == {1, 2}
+    assert Condition(0.9, 0.01, None).key == "F0.90_d10ms" and Condition(1.0, 0.0, 2).key == "F1.00_d0ms_s2"
+    with pytest.raises(ValueError, match="STRENGTH:EXTRA_DELAY_MS"):
+        parse_condition("0.8")
+    with pytest.raises(ValueError, match="strength must be > 0"):
+        parse_condition("0:10")
+
+
+def test_aggregation_math():
+    t = np.array([[5.0, 5.0, 5.0, 5.0], [5.0, 2.5, 1.0, 0.0]])
+    s = shortfall(t, 5.0)
+    np.testing.assert_allclose(s, [[0, 0, 0, 0], [0, 0.5, 0.8, 1.0]])
+    np.testing.assert_allclose(aggregate(s, "mean+worst"), [0.0, 0.5 * 2.3 / 4 + 0.5 * 1.0])
+    np.testing.assert_allclose(aggregate(s, "cvar:0.5"), [0.0, 0.9])      # worst 2 of 4: 1.0, 0.8
+    np.testing.assert_allclose(aggregate(s, "cvar:0.3"), [0.0, 0.9])      # ⌈0.3·4⌉ = 2 worst
+    np.testing.assert_allclose(aggregate(s, "cvar:0.25"), [0.0, 1.0])     # worst 1 of 4
+    np.testing.assert_allclose(aggregate(s, "cvar:1"), s.mean(axis=1))
+    assert parse_aggregate("mean+worst") == ("mean+worst", 0.5)
+    for bad in ("cvar:0", "cvar:1.5", "median", "cvar:x"):
+        with pytest.raises(ValueError, match="aggregate"):
+            parse_aggregate(bad)
+    np.testing.assert_allclose(limit_cycle_term(np.array([5.0, np.nan, 300.0])), [0.5, 0.0, 10.0])
+
+
+def test_cvar_rounds_the_worst_fraction_up():
+    s = np.array([[0.1, 0.2, 0.3, 0.9]])
+    assert aggregate(s, "cvar:0.3")[0] == pytest.approx((0.9 + 0.3) / 2)   # ⌈0.3·4⌉ = 2 worst
+
+
+def test_x0_reproduces_the_seed_preset_per_condition(model):
+    """x = 0 under every condition gives the seed preset's T_fail and J (Eq 16) bit for bit."""
+    from stance_controller.episode import EpisodeConfig, episode_cost, preset_episode, run_episodes
+    preset = _preset(model)
+    param = RobustParametrisation(RobustSeed.from_preset(preset, model))
+    assert param.blocks == (("gains", 18),) and param.n_x == 18
+    settings = RobustSettings(stages=(RobustStage(0.4, 1, 0.1, CONDS),), w_limit_cycle=0.0)
+    ev = robust_objective(param, _episodes(DirectBackend(nthread=1)), settings, CONDS, 0.4)(param.x0()[None, :])
+    spec, ch = preset_episode(model, preset)
+    for c, cond in enumerate(CONDS):
+        cfg = EpisodeConfig(duration=0.4, activation_window=(0.2, 0.4), tau_fb=preset.tau_fb,
+                            tau_trans=round(preset.tau_trans + cond.extra_delay, 6), strength=cond.strength, **ch)
+        r = run_episodes(model, spec, cfg, nthread=1)
+        assert ev.info["t_fail"][0, c] == r.t_fail[0]
+        assert ev.info["j_stability"][0, c] == r.j_stability[0]
+        assert ev.info["j_episode"][0, c] == episode_cost(r.j_fail, r.j_stability)[0]
+    assert ev.j[0] == aggregate(shortfall(ev.info["t_fail"], 0.4))[0]
+    # the weaker, slower cells differ from the nominal one (the conditions reach the plant)
+    assert len(set(ev.info["j_stability"][0].tolist())) == 3
+
+
+def test_channel_scales_and_uff_block(model):
+    preset = _preset(model, "opt_joint_ms0p6_seed1")
+    seed = RobustSeed.from_preset(preset, model)
+    plain = RobustParametrisation(seed)
+    assert dict(plain.blocks)["channels"] == len(seed.active_channels) >= 1
+    c0 = plain.decode(plain.x0()[None, :])
+    np.testing.assert_array_equal(c0.spec.channel_gains[0], seed.spec.channel_gains[0])
+    np.testing.assert_array_equal(c0.spec.kp, seed.spec.kp)
+    x = np.zeros((1, plain.n_x))
+    x[0, 18] = math.log(2.0)
+    ch = seed.active_channels[0]
+    cg = plain.decode(x).spec.channel_gains[0].reshape(2, 18)
+    np.testing.assert_allclose(cg[ch], 2.0 * seed.channel_gains.reshape(2, 18)[ch])
+    x = np.zeros((1, plain.n_x))
+    x[0, 0] = 0.5   # log factor on kp_lumbar_ext
+    g = plain.decode(x).values["gains"][0]
+    assert g[0] == pytest.approx(seed.gains[0] * math.exp(0.5)) and np.array_equal(g[1:], seed.gains[1:])
+    with_uff = RobustParametrisation(seed, with_uff=True)
+    assert with_uff.n_x == plain.n_x + 35
+    u = with_uff.decode(with_uff.x0()[None, :]).values["u_ff"][0]
+    np.testing.assert_allclose(u, seed.uff_pairs, rtol=1e-12)
+
+
+def test_pathway_blocks_need_their_episode_fields(model):
+    from stance_controller.episode import EpisodeConfig
+    seed = RobustSeed.from_preset(_preset(model), model)
+    have = "command_tau" in {f.name for f in dataclasses.fields(EpisodeConfig)}
+    if not have:
+        with pytest.raises(ValueError, match="EpisodeConfig.command_tau"):
+            RobustParametrisation(seed, pathways=("command_filter",))
+        with pytest.raises(ValueError, match="EpisodeSpec.integral_gains"):
+            check_pathway_fields(("integral",))
+        return
+    p = RobustParametrisation(seed, pathways=("integral", "command_filter", "force_feedback"))
+    assert p.n_x == 18 + 9 + 1 + 9
+    c = p.decode(np.zeros((2, p.n_x)))
+    assert np.all(c.command_tau == 0.0) and np.all(c.spec.integral_gains == 0.0)
+    x = np.zeros((1, p.n_x))
+    x[0, 27] = 1.0
+    x[0, 18] = -0.5
+    c = p.decode(x)
+    assert c.command_tau[0] == pytest.approx(0.03) and c.values["ki"][0, 0] == pytest.approx(-1.0)
+
+
+def test_sway_block_layout_and_old_layouts():
+    from stance_controller.episode import EpisodeConfig
+    from stance_sim.sway import MEASURES, ap_measures
+    from stance_optimizer.trace_measures import COLUMNS, trace_measures
+    cfg = EpisodeConfig(duration=30.0)
+    h = K.pack_episode_header(cfg)
+    assert h.shape == (K.EPISODE_H,) and K.header_sway_window(h) is None
+    hs = K.pack_episode_header(cfg, sway_window=(15.0, 30.0))
+    assert hs.shape == (K.EPISODE_H_SWAY,) and K.header_sway_window(hs) == (15.0, 30.0)
+    assert K.unpack_episode_header(hs) == K.unpack_episode_header(h)
+    with pytest.raises(ValueError, match="sway_window"):
+        K.pack_episode_header(cfg, sway_window=(10.0, 40.0))
+    # synthetic trace: CoP a 0.3 Hz sinusoid of 10 mm peak-to-peak, CoM a 8 mm one
+    t = np.arange(30001) * 1e-3
+    cop = 0.005 * np.sin(2 * np.pi * 0.3 * t)
+    com = 0.004 * np.sin(2 * np.pi * 0.3 * t)
+    trace = np.stack([np.stack([com, cop], axis=1)] * 2)
+    block = trace_measures(trace, np.array([30.0, 20.0]), 1e-3, (15.0, 30.0))
+    assert block.shape == (2, len(COLUMNS)) and np.all(np.isnan(block[1]))
+    assert block[0, 0] == pytest.approx(10.0, rel=1e-3)
+    m = ap_measures(t, cop, (15.0, 30.0))
+    np.testing.assert_array_equal(block[0, 1:7], [m[k] for k in MEASURES])
+    assert block[0, 7] == pytest.approx(1.25, rel=1e-2)
+    # results: the 81-column layout still reads (no sway), the 89-column one carries the block
+    base = np.zeros((2, K.EPISODE_R))
+    assert K.unpack_episode_results(base).sway is None
+    rows = K.unpack_episode_results(np.concatenate([base, block], axis=1))
+    np.testing.assert_array_equal(rows.sway, block)
+    with pytest.raises(ValueError, match="columns"):
+        K.unpack_episode_results(np.zeros((1, 85)))
+
+
+def test_human_sway_term_counts_noisy_standing_episodes():
+    from stance_sim.sway import load_human_sway
+    human = load_human_sway()
+    inside = [5.0] + [human.measures[k].p50 for k in ("rms_mm", "range_mm", "mvelo_mm_s", "mfreq_hz", "f95_hz",
+                                                      "low_frac")] + [1.2]
+    outside = list(inside)
+    outside[3] = 10 * human.measures["mvelo_mm_s"].p90   # far too fast
+    outside[7] = 3.0                                      # CoP range 3 × the CoM's
+    sway = np.full((3, 2, 8), np.nan)
+    sway[0, 1] = inside
+    sway[1, 1] = outside
+    sway[:, 0] = outside                                   # noise-free condition: not counted
+    term = human_sway_term(sway, np.array([False, True]), human)
+    assert term[0] == 0.0 and term[2] == 0.0
+    d = (math.log(10.0) / (math.log(human.measures["mvelo_mm_s"].p90) - math.log(human.measures["mvelo_mm_s"].p10))) ** 2
+    assert term[1] == pytest.approx(d + 1.0)
+
+
+def _cli_args(out: pathlib.Path) -> list[str]:
+    return ["robust", "--out", str(out), "--seed-preset", "default", "--popsize", "4", "--seed", "2",
+            "--stages", "0.3", "0.4", "--stage-generations", "2", "1", "--stage-sigmas", "0.2", "0.1",
+            "--conditions", "1.0:0", "0.8:20", "--validate-duration", "0.5", "--validate-set", "ensemble",
+            "--validate-top", "2", "--preset-dir", str(out / "presets"), "--nthread", "1", "--quiet"]
+
+
+def _histories(out: pathlib.Path) -> list:
+    return [checkpoint.load(out / f"robust_robust_stage{k}.pkl")["history"] for k in range(2)]
+
+
+def test_robust_cli_resumes_bit_identically_after_kill9_and_its_preset_replays(tmp_path, model):
+    from stance_optimizer.cli import main
+    ref = tmp_path / "ref"
+    assert main(_cli_args(ref)) == 0
+    killed = tmp_path / "killed"
+    ck = killed / "robust_robust_stage0.pkl"
+    proc = subprocess.Popen([sys.executable, "-m", "stance_optimizer.cli", *_cli_args(killed)], env=dict(os.environ),
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    kill_when(proc, lambda: ck.exists() and len(checkpoint.load(ck)["history"]) >= 1)
+    assert proc.returncode == -signal.SIGKILL, "the run should have been killed, not finished"
+    assert not (killed / "robust_robust_candidates.json").exists()
+    assert main(_cli_args(killed) + ["--resume"]) == 0
+    for ha, hb in zip(_histories(ref), _histories(killed)):
+        assert len(ha) == len(hb) > 0
+        for ra, rb in zip(ha, hb):
+            np.testing.assert_array_equal(ra.x, rb.x)
+            np.testing.assert_array_equal(ra.j, rb.j)
+            np.testing.assert_array_equal(ra.info["t_fail"], rb.info["t_fail"])
+    a = json.loads((ref / "robust_robust_candidates.json").read_text())["candidates"]
+    b = json.loads((killed / "robust_robust_candidates.json").read_text())["candidates"]
+    assert len(a) == 2 and a == b and a[0]["J"] <= a[1]["J"]
+    # the written preset loads, and x = 0 of it replays its recorded per-cell T_fail
+    from stance_controller.preset import load_preset
+    path = ref / "presets" / "opt_robust_robust_seed2.yaml"
+    preset = load_preset(path, pair_names=list(model.pair_names))
+    prov = preset.provenance
+    assert prov["seed"] == 2 and prov["J"] == a[0]["J"] and set(prov["validation"]) == {"F1.00_d0ms", "F0.80_d20ms"}
+    assert preset.gains_array().tolist() == a[0]["values"]["gains"] != _preset(model).gains_array().tolist()
+    conds = tuple(Condition(c["strength"], c["extra_delay_s"], c["seed"]) for c in prov["validation"].values())
+    param = RobustParametrisation(RobustSeed.from_preset(preset, model))
+    ev = robust_objective(param, _episodes(DirectBackend(nthread=1)), RobustSettings(), conds, 0.5)(param.x0()[None, :])
+    assert ev.info["t_fail"][0].tolist() == [c["t_fail"] for c in prov["validation"].values()]
+    assert ev.j[0] == prov["J"]
+
+
+def test_noisy_conditions_need_noise(tmp_path):
+    from stance_optimizer.cli import main
+    with pytest.raises(SystemExit, match="need noise"):
+        main(["robust", "--out", str(tmp_path), "--seeds", "1", "--no-preset"])
+    with pytest.raises(SystemExit, match="aggregate"):
+        main(["robust", "--out", str(tmp_path), "--aggregate", "max", "--no-preset"])
+    with pytest.raises(SystemExit, match="--stage-generations needs 1 or 1 values"):
+        main(["robust", "--out", str(tmp_path), "--stages", "0.3", "--no-preset"])
+
+
+@pytest.mark.ros
+def test_direct_and_ros_workers_give_the_same_design(ros_domain, tmp_path, model):
+    """A tiny design (noisy and noise-free cells, limit-cycle term: the sway block travels) run in
+    this process and on two ROS episode workers gives the same candidates bit for bit."""
+    pytest.importorskip("rclpy")
+    from stance_optimizer.evaluators import PoolBackend
+    from stance_optimizer.pool import LocalWorkers, WorkerPool
+    preset = _preset(model)
+    seed = RobustSeed.from_preset(preset, model, NoiseProfile(sensory_noise=1e-4, sensory_velocity_noise=1e-4))
+    param = RobustParametrisation(seed)
+    conds = (Condition(1.0, 0.0, None), Condition(0.8, 0.02, 1))
+    settings = RobustSettings(stages=(RobustStage(0.3, 1, 0.2, conds),), popsize=4, validate_duration=0.4,
+                              validate_conditions=conds, validate_top=2)
+    direct = run_robust(param, _episodes(DirectBackend(nthread=1)), settings, tmp_path / "d", progress=False)
+    with LocalWorkers(2, kernels="episode") as lw, WorkerPool(timeout=120, chunk_rows=2) as pool:
+        pool.wait_for_workers(2, timeout=120)
+        ros = run_robust(param, _episodes(PoolBackend(pool)), settings, tmp_path / "r", progress=False)
+    assert direct.stages[0].best_j == ros.stages[0].best_j
+    ha, hb = direct.stages[0].history[0], ros.stages[0].history[0]
+    np.testing.assert_array_equal(ha.j, hb.j)
+    np.testing.assert_array_equal(ha.info["sway"], hb.info["sway"])
+    assert np.all(np.isfinite(ha.info["limit_cycle_p2p_mm"]))
+    assert direct.candidates == ros.candidates
