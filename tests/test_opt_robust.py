@@ -272,4 +272,4 @@ def test_direct_and_ros_workers_give_the_same_design(ros_domain, tmp_path, model
     np.testing.assert_array_equal(ha.j, hb.j)
     np.testing.assert_array_equal(ha.info["sway"], hb.info["sway"])
     assert np.all(np.isfinite(ha.info["limit_cycle_p2p_mm"]))
-    assert direct.candidates == ros.candidates
+    assert json.dumps(direct.candidates) == json.dumps(ros.candidates)   # (nan-safe, exact float repr)
