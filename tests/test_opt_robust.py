@@ -20,7 +20,7 @@ from proc_util import kill_when
 from stance_optimizer import checkpoint
 from stance_optimizer import kernels as K
 from stance_optimizer.evaluators import DirectBackend, EpisodeEvaluator
-from stance_optimizer.robust_design import (RobustSettings, RobustStage, human_sway_term, limit_cycle_term,
+from stance_optimizer.robust_design import (SWAY_CAP, RobustSettings, RobustStage, human_sway_term, limit_cycle_term,
                                             robust_objective, run_robust)
 from stance_optimizer.robust_ensemble import (CORNERS, NINE_CELLS, Condition, NoiseProfile, aggregate,
                                               parse_aggregate, parse_condition, product_conditions, shortfall)
@@ -71,7 +71,7 @@ def test_aggregation_math():
     for bad in ("cvar:0", "cvar:1.5", "median", "cvar:x"):
         with pytest.raises(ValueError, match="aggregate"):
             parse_aggregate(bad)
-    np.testing.assert_allclose(limit_cycle_term(np.array([5.0, np.nan, 300.0])), [0.5, 0.0, 10.0])
+    np.testing.assert_allclose(limit_cycle_term(np.array([5.0, np.nan, 300.0])), [0.5, 10.0, 10.0])
 
 
 def test_cvar_rounds_the_worst_fraction_up():
@@ -192,6 +192,10 @@ def test_human_sway_term_counts_noisy_standing_episodes():
     assert term[0] == 0.0 and term[2] == 0.0
     d = (math.log(10.0) / (math.log(human.measures["mvelo_mm_s"].p90) - math.log(human.measures["mvelo_mm_s"].p10))) ** 2
     assert term[1] == pytest.approx(d + 1.0)
+    # a noisy episode that fell counts the cap: falling never lowers the term
+    fell = np.zeros((3, 2), dtype=bool)
+    fell[0, 1] = True
+    assert human_sway_term(sway, np.array([False, True]), human, fell)[0] == SWAY_CAP
 
 
 def _cli_args(out: pathlib.Path) -> list[str]:

@@ -71,7 +71,7 @@ def _parser() -> argparse.ArgumentParser:
     g.add_argument("--aggregate", default="mean+worst", help="'mean+worst' (0.5·mean + 0.5·max) or 'cvar:ALPHA'")
     g.add_argument("--w-limit-cycle", type=float, default=0.05,
                    help="weight of the noise-free nominal CoP AP peak-to-peak (second half) / 10 mm")
-    g.add_argument("--w-sway", type=float, default=0.02,
+    g.add_argument("--w-sway", type=float, default=0.01,
                    help="weight of the human-sway distance of noisy episodes (second half >= 10 s)")
     g = ap.add_argument_group("validation and output")
     g.add_argument("--validate-duration", type=float, default=60.0, help="s")

@@ -10,11 +10,13 @@ direct, ROS workers, dask — the same numbers). Its cost (minimised) is
 
 * s_c = (T − T_fail)/T and A the aggregate (``mean+worst`` or ``cvar:α``);
 * p2p: CoP AP peak-to-peak (mm) over the second half of the noise-free nominal episode
-  (F0 × 1, +0 ms; run beside the ensemble when it is not part of it), counted when it stood:
-  a design whose noise-free sway does not die out (a limit cycle) pays for it;
+  (F0 × 1, +0 ms; run beside the ensemble when it is not part of it): a design whose noise-free
+  sway does not die out (a limit cycle) pays for it;
 * D = :func:`stance_sim.sway.human_distance` of the six human-table measures over the second half
-  of each noisy episode that stood (capped at SWAY_CAP; needs a second half ≥ 10 s), r its CoP/CoM
-  AP range ratio (humans ≈ 1.2).
+  of each noisy episode (capped at SWAY_CAP; needs a second half ≥ 10 s, shorter episodes have no
+  sway term), r its CoP/CoM AP range ratio (humans ≈ 1.2).
+
+A fallen episode counts each term at its cap (falling never lowers J).
 
 The sway numbers are computed where the episode runs (kernels.py's sway block). Curriculum:
 ``stages`` (duration s, generations, σ0, conditions), each its own checkpointed
@@ -39,10 +41,12 @@ from .cma_loop import CmaResult, CmaSettings, Evaluation, GenerationRecord, run_
 from .progress import Progress
 from .robust_ensemble import CORNERS, NINE_CELLS, Condition, aggregate, condition_config, parse_aggregate, shortfall
 from .robust_param import RobustParametrisation
+from stance_sim.sway import MIN_WINDOW_S
+
 from .trace_measures import COLUMNS
 
 #: largest CoP peak-to-peak (mm) and human distance a term counts (keeps J finite and bounded)
-LC_CAP_MM, SWAY_CAP = 100.0, 25.0
+LC_CAP_MM, SWAY_CAP = 100.0, 50.0
 #: CoP/CoM AP range ratio above which the sway term grows (humans ≈ 1.2, Warnica 2014)
 RANGE_RATIO_LIMIT = 2.0
 NOMINAL = Condition(1.0, 0.0, None)
@@ -87,7 +91,7 @@ class RobustSettings:
     seed: int = 1
     aggregate: str = "mean+worst"
     w_limit_cycle: float = 0.05
-    w_sway: float = 0.0
+    w_sway: float = 0.01
     pathways: tuple[str, ...] = ()
     with_uff: bool = False
     validate_duration: float = 60.0
@@ -144,21 +148,26 @@ def _run_conditions(param: RobustParametrisation, X: np.ndarray, make_episodes: 
 
 
 def limit_cycle_term(p2p_mm: np.ndarray) -> np.ndarray:
-    """min(p2p, LC_CAP_MM)/10 mm per candidate; 0 where it is nan (the nominal episode fell)."""
+    """min(p2p, LC_CAP_MM)/10 mm per candidate; the cap where it is nan (the nominal episode fell)."""
     p = np.asarray(p2p_mm, dtype=float)
-    return np.where(np.isfinite(p), np.minimum(p, LC_CAP_MM) / 10.0, 0.0)
+    return np.where(np.isfinite(p), np.minimum(p, LC_CAP_MM), LC_CAP_MM) / 10.0
 
 
-def human_sway_term(sway: np.ndarray, noisy: np.ndarray, human: Any) -> np.ndarray:
-    """Mean over the noisy conditions with measures of min(D, SWAY_CAP) + max(0, r − 2)² (λ,);
-    0 for a candidate without any (it fell, or the windows are shorter than 10 s)."""
+def human_sway_term(sway: np.ndarray, noisy: np.ndarray, human: Any, fell: np.ndarray | None = None) -> np.ndarray:
+    """Mean over the noisy conditions of min(D, SWAY_CAP) + max(0, r − 2)² (λ,); an episode that
+    fell (``fell`` (λ, C)) counts SWAY_CAP, one without measures (window < 10 s) does not count;
+    0 for a candidate with none counted."""
     from stance_sim.sway import MEASURES, human_distance
     lam = sway.shape[0]
+    fell = np.zeros(sway.shape[:2], dtype=bool) if fell is None else np.asarray(fell, dtype=bool)
     out = np.zeros(lam)
     for i in range(lam):
         terms = []
         for c in np.flatnonzero(noisy):
             row = sway[i, c]
+            if fell[i, c]:
+                terms.append(SWAY_CAP)
+                continue
             if not np.all(np.isfinite(row[1:7])):
                 continue
             d = min(human_distance(dict(zip(MEASURES, row[1:7].tolist())), human), SWAY_CAP)
@@ -190,7 +199,9 @@ def robust_objective(param: RobustParametrisation, make_episodes: MakeEpisodes, 
             j = j + settings.w_limit_cycle * limit_cycle_term(p2p)
         sway_term = np.zeros(j.shape)
         if human is not None and noisy.any():
-            sway_term = human_sway_term(r["sway"][:, :len(conds)], noisy, human)
+            fell = r["t_fail"][:, :len(conds)] < duration
+            sway_term = human_sway_term(r["sway"][:, :len(conds)], noisy, human,
+                                        fell if duration / 2 >= MIN_WINDOW_S else None)
             j = j + settings.w_sway * sway_term
         from stance_controller.episode import episode_cost
         info = {**r, "shortfall": short, "survival_cost": aggregate(short, settings.aggregate),
