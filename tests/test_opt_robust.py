@@ -227,6 +227,8 @@ def test_robust_cli_resumes_bit_identically_after_kill9_and_its_preset_replays(t
             np.testing.assert_array_equal(ra.x, rb.x)
             np.testing.assert_array_equal(ra.j, rb.j)
             np.testing.assert_array_equal(ra.info["t_fail"], rb.info["t_fail"])
+    with pytest.raises(SystemExit, match="stage conditions"):   # a resume must keep its ensemble
+        main(_cli_args(killed)[:-1] + ["--conditions", "1.0:0", "0.9:10", "--resume", "--quiet"])
     a = json.loads((ref / "robust_robust_candidates.json").read_text())["candidates"]
     b = json.loads((killed / "robust_robust_candidates.json").read_text())["candidates"]
     assert len(a) == 2 and a == b and a[0]["J"] <= a[1]["J"]

@@ -176,8 +176,13 @@ def run_robust_stage(args: argparse.Namespace, run: pathlib.Path, model: Any, ba
     def make_episodes(cfg: Any, window: Any = None) -> EpisodeEvaluator:
         return EpisodeEvaluator(backend, cfg, args.muscle_set, sway_window=window)
 
-    res = run_robust(param, make_episodes, settings, run, args.label, args.resume, not args.quiet,
-                     None if args.wall_budget is None else 60.0 * args.wall_budget)
+    try:
+        res = run_robust(param, make_episodes, settings, run, args.label, args.resume, not args.quiet,
+                         None if args.wall_budget is None else 60.0 * args.wall_budget)
+    except ValueError as exc:
+        if "checkpoint" not in str(exc):
+            raise
+        raise _fail(str(exc)) from None
     if not res.complete:
         print(f"stopped after {res.wall_s / 60:.1f} min (wall budget); rerun the same command with --resume")
         return None

@@ -277,6 +277,17 @@ def stage_path(run_dir: pathlib.Path, label: str, k: int) -> pathlib.Path:
     return run_dir / f"robust_{label}_stage{k}.pkl"
 
 
+def _check_stage_checkpoint(path: pathlib.Path | None, resume: bool, metadata: dict[str, Any]) -> None:
+    """A resumed stage must have the duration and conditions it was started with (ValueError naming both)."""
+    if not (resume and path is not None and path.exists()):
+        return
+    saved = ckpt.load(path).get("metadata", {})
+    for key in ("duration", "conditions"):
+        if key in saved and saved[key] != metadata[key]:
+            raise ValueError(f"checkpoint {path}: stage {key} {saved[key]!r} but this run asks for "
+                             f"{metadata[key]!r}; resume with the original settings")
+
+
 def run_robust(param: RobustParametrisation, make_episodes: MakeEpisodes, settings: RobustSettings,
                run_dir: str | pathlib.Path | None = None, label: str = "robust", resume: bool = False,
                progress: bool = True, wall_budget_s: float | None = None) -> RobustResult:
@@ -299,11 +310,12 @@ def run_robust(param: RobustParametrisation, make_episodes: MakeEpisodes, settin
                               seed=settings.seed)
             prog = Progress(f"robust[{label}] stage {k + 1}/{len(settings.stages)} ({st.duration:g} s, "
                             f"{len(st.conditions)} conditions) generation", int(st.generations), enabled=progress)
+            meta = {"label": label, "stage": k, "duration": st.duration, "conditions": [c.key for c in st.conditions]}
+            path = stage_path(run, label, k) if run else None
+            _check_stage_checkpoint(path, resume, meta)
             res = run_cma(robust_objective(param, make_episodes, settings, st.conditions, st.duration), x0, cma,
-                          checkpoint_path=stage_path(run, label, k) if run else None, resume=resume,
-                          progress=prog, on_generation=on_generation,
-                          metadata={"label": label, "stage": k, "duration": st.duration,
-                                    "conditions": [c.key for c in st.conditions]})
+                          checkpoint_path=path, resume=resume, progress=prog, on_generation=on_generation,
+                          metadata=meta)
             results.append(res)
             rec, i = best_rows(res, 1)[0]
             x0 = rec.x[i].copy()
