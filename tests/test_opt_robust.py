@@ -74,6 +74,14 @@ def test_aggregation_math():
     np.testing.assert_allclose(limit_cycle_term(np.array([5.0, np.nan, 300.0])), [0.5, 10.0, 10.0])
 
 
+def test_progress_counts_every_condition_episode():
+    import io
+    from stance_optimizer.robust_design import EnsembleProgress
+    p = EnsembleProgress("robust stage 1/1 generation", 2, 6, stream=io.StringIO())
+    p.update(1, 4)
+    assert p.done_episodes == 24
+
+
 def test_cvar_rounds_the_worst_fraction_up():
     s = np.array([[0.1, 0.2, 0.3, 0.9]])
     assert aggregate(s, "cvar:0.3")[0] == pytest.approx((0.9 + 0.3) / 2)   # ⌈0.3·4⌉ = 2 worst

@@ -277,6 +277,18 @@ def stage_path(run_dir: pathlib.Path, label: str, k: int) -> pathlib.Path:
     return run_dir / f"robust_{label}_stage{k}.pkl"
 
 
+class EnsembleProgress(Progress):
+    """Progress lines whose episodes/s counts every condition's episode (run_cma reports candidates)."""
+
+    def __init__(self, label: str, total: int, episodes_per_candidate: int, enabled: bool = True,
+                 stream: Any = None) -> None:
+        super().__init__(label, total, stream=stream, enabled=enabled)
+        self.episodes_per_candidate = int(episodes_per_candidate)
+
+    def update(self, unit: int, episodes: int, **fields: float | str) -> str:
+        return super().update(unit, episodes * self.episodes_per_candidate, **fields)
+
+
 def _check_stage_checkpoint(path: pathlib.Path | None, resume: bool, metadata: dict[str, Any]) -> None:
     """A resumed stage must have the duration and conditions it was started with (ValueError naming both)."""
     if not (resume and path is not None and path.exists()):
@@ -308,8 +320,10 @@ def run_robust(param: RobustParametrisation, make_episodes: MakeEpisodes, settin
         for k, st in enumerate(settings.stages):
             cma = CmaSettings(popsize=settings.popsize, sigma0=st.sigma0, max_iter=int(st.generations),
                               seed=settings.seed)
-            prog = Progress(f"robust[{label}] stage {k + 1}/{len(settings.stages)} ({st.duration:g} s, "
-                            f"{len(st.conditions)} conditions) generation", int(st.generations), enabled=progress)
+            per = len(st.conditions) + int(settings.w_limit_cycle > 0 and NOMINAL not in st.conditions)
+            prog = EnsembleProgress(f"robust[{label}] stage {k + 1}/{len(settings.stages)} ({st.duration:g} s, "
+                                    f"{len(st.conditions)} conditions) generation", int(st.generations), per,
+                                    enabled=progress)
             meta = {"label": label, "stage": k, "duration": st.duration, "conditions": [c.key for c in st.conditions]}
             path = stage_path(run, label, k) if run else None
             _check_stage_checkpoint(path, resume, meta)
