@@ -157,13 +157,16 @@ def _standing_plant(model):
     """A one-simulation plant 1 s into the preset's episode (standing), and its layout."""
     from stance_sim.plant import Plant
     from stance_controller import episode_kernel
+    from stance_controller.neural import NeuralController
 
     spec, _ = preset_spec(model, 1)
     spec = spec.normalised(len(model.muscle_names))
     plant = Plant(model, 1, nthread=1)
     plant.reset(spec.initial_posture, spec.initial_activation)
     L0 = plant.mt_lengths_at(spec.objective_posture)
-    episode_kernel.run_rows(plant, spec.u_ff, spec.kp, spec.kd, L0, 0.0, 40, 40, 1000, (1, 0))
+    ctrl = NeuralController(1, plant.n_muscles, 0.001, 0.04, 0.04, spec.u_ff, spec.kp, spec.kd, L0, plant.vmax_mps)
+    tal = episode_kernel.new_tally(plant.sensing.q.copy(), 0.001, (1, 0), 1000, plant.n_muscles)
+    episode_kernel.run_rows(plant, ctrl, tal, 1000)
     return plant
 
 
@@ -173,7 +176,7 @@ def _time_part(part, n, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, 
     the state it rewrites with the same values; part 0 steps MuJoCo on its own MjData)."""
     (tendon_ids, act_ids, cm, tab, par, idim, fpar, site_ids, body_ids, root_ids, radii, kstiff, cpar,
      foot_idx, foot_bodies, lim_q, lim_v, lim_par, fail_spheres, body_mass, body_root, qv_adr) = layout
-    views = tick._views(addr, idim)
+    views = tick.data_views(addr, idim)
     qpos, qvel, ctrl, xfrc, qfrc, ten_length = views[0], views[1], views[2], views[3], views[4], views[5]
     M = act.shape[1]
     out = np.empty(M)

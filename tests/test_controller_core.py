@@ -1,56 +1,12 @@
-"""Controller core: delay lines, gain groups (Eq 11–14), the delayed PD controller (Eq 5, 9–10)."""
+"""Controller core: gain groups (Eq 11–14), the delayed PD controller (Eq 5, 9–10)."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from stance_controller.delay import DelayLine
 from stance_controller.gains import GAIN_NAMES, GROUPS, expand_gains, gains_to_array, pd_pattern
 from stance_controller.neural import NeuralController, expand_pairs
 from stance_sim.errors import PresetError
-
-
-# ---------------------------------------------------------------- DelayLine
-def test_delay_zero_is_pass_through():
-    d = DelayLine(0, (2, 3), fill=7.0)
-    x = np.arange(6.0).reshape(2, 3)
-    assert d.push(x) is x
-
-
-@pytest.mark.parametrize("n", [1, 40])
-def test_delay_n_ticks_and_prefill(n):
-    shape = (3, 4)
-    fill = np.linspace(0, 1, 12).reshape(shape)
-    d = DelayLine(n, shape, fill=fill)
-    outs = [d.push(np.full(shape, float(k))) for k in range(3 * n + 5)]
-    for k, out in enumerate(outs):
-        expected = fill if k < n else np.full(shape, float(k - n))
-        assert np.array_equal(out, expected), k
-    d.reset(-1.0)
-    assert np.array_equal(d.push(np.zeros(shape)), np.full(shape, -1.0))
-
-
-def test_delay_copy_semantics():
-    d = DelayLine(2, (2,), fill=0.0)
-    x = np.array([1.0, 2.0])
-    d.push(x)
-    x[:] = 99.0                       # caller edits its array after pushing
-    a = d.push(x)                     # returns fill
-    b = d.push(np.zeros(2))           # returns the first push, unaffected by the edit
-    assert np.array_equal(b, [1.0, 2.0])
-    a[:] = 5.0                        # editing a returned array changes nothing stored
-    assert np.array_equal(d.push(np.zeros(2)), [99.0, 99.0])
-
-
-def test_delay_errors():
-    with pytest.raises(ValueError, match="n_ticks"):
-        DelayLine(-1, (2,))
-    with pytest.raises(ValueError, match="n_ticks"):
-        DelayLine(1.5, (2,))
-    with pytest.raises(ValueError, match="shape"):
-        DelayLine(3, (2,)).push(np.zeros(3))
-    with pytest.raises(ValueError, match="fill"):
-        DelayLine(3, (2,), fill=np.zeros(5))
 
 
 # ---------------------------------------------------------------- gains
@@ -192,13 +148,6 @@ def test_gain_change_acts_on_sensing_not_on_excitations_in_flight():
     for k in range(ctrl.n_trans):
         assert np.array_equal(outs[k], before)      # already in the transmission line
     assert not np.allclose(outs[ctrl.n_trans], before)
-
-
-def test_delay_line_from_duration():
-    from stance_controller.delay import delay_line
-    assert delay_line(0.04, 0.0005, (2,)).n_ticks == 80
-    with pytest.raises(ValueError, match="does not divide"):
-        delay_line(0.04, 0.0003, (2,))
 
 
 def test_ticks_helper():

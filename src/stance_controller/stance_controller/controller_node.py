@@ -1,11 +1,12 @@
 """`stance-controller`: ROS 2 node wrapping the delayed neural controller core (`NeuralController`).
 
-Streams, never round-trips: the excitation acting at t_k is e(s_{k−n}) with n = (τ_fb + τ_trans)/period,
-so on the muscle states stamped t_k the node publishes the excitation stamped t_{k+n} (the time it
-acts at). The τ_fb + τ_trans queue is thus carried by the stamps and held by the plant's input
-buffer; on the first sensing of an episode (stamp 0) the node also publishes the pre-filled
-excitations for t_0 … t_{n−1}, computed from (L(0), L̇ = 0) — exactly the direct-mode episode
-(`stance_controller.episode.run_episodes`) tick for tick.
+Streams, never round-trips: on the muscle states stamped t_k the node publishes the excitation
+stamped t_{k+lead} (the time it acts at), lead = τ_trans + the shortest sensory delay in use (τ_fb
+without channels), from the delay schedule of the controller (`stance_controller.schedule`; run
+by `stance_controller.neural.StreamingController`). That queue is thus carried by the stamps and
+held by the plant's input buffer; on the first sensing of an episode (stamp 0) the node also
+publishes the pre-filled excitations for t_0 … t_{lead−1}, computed from (L(0), L̇ = 0) — exactly
+the direct-mode episode (`stance_controller.episode.run_episodes`) tick for tick.
 
 Parameters (one double each, so `ros2 param set` works per value): ``u_ff.<pair>`` (35),
 ``gains.<name>`` (18, `gains.GAIN_NAMES`), ``objective_posture.<joint>`` (7, rad), ``tau_fb``,
@@ -19,9 +20,7 @@ Vestibular and visual channels (``stance_controller.channels``, docs/multisensor
 (18 each, signed; 1/rad, s/rad and 1/m, s/m), ``vestibular.noise.pitch``, ``…noise.pitch_rate``,
 ``visual.noise.head_position``, ``…noise.head_velocity`` (SDs). With a non-zero channel gain the
 node also subscribes to ``stance/imu`` and ``stance/head_position`` / ``stance/head_velocity``,
-waits for every topic of a tick, and answers tick k with the excitation for k + lead (lead =
-τ_trans + the shortest sensory delay in use: ``stance_controller.neural.StreamingController``),
-again exactly the direct-mode episode.
+waits for every topic of a tick before answering it, again exactly the direct-mode episode.
 
 With no parameters the node runs the shipped preset (``preset: default``). Topics are relative
 (``stance_sim.contract``): in namespace ``/g1`` it reads ``/g1/stance/muscle_states`` and writes
@@ -216,7 +215,7 @@ class ControllerNode(Node):
         self._t_imu = StampedTemplate(37, IMU_FRAME)
         self._t_point = StampedTemplate(3, rc.WORLD_FRAME)
         self._channel_subs: list = []
-        self._stream = None          # StreamingController of an episode with channels
+        self._stream = None          # StreamingController of the running episode
         self._parts: dict[int, dict] = {}
         self._next_k = 0
         self._s0_sent: list = []
@@ -269,44 +268,35 @@ class ControllerNode(Node):
         return SetParametersResult(successful=True)
 
     # ------------------------------------------------------------------ control
-    def _start_episode(self, L_initial: np.ndarray) -> None:
-        from stance_controller.neural import NeuralController, expand_pairs
+    def _start_episode(self) -> None:
+        """A new controller for the episode starting now, from the pending configuration: its
+        delays registered in one schedule (stance_controller.schedule), run as a stream."""
+        from stance_controller.neural import ChannelSetup, NeuralController, StreamingController, expand_pairs
 
         cfg = self.config = self._pending
         self._per_ns = rc.period_ns(cfg.control_period)
         n = len(self.muscle_names)
         kp, kd = gains_mod.expand_gains(cfg.gains, self.model.groups)
         L0 = self._kin.mt_lengths_at(cfg.objective_posture[None, :])
-        # zero-delay core: e(s_k) computed now, stamped to act n_delay ticks later
+        channels = None
+        if cfg.channels.any_active:
+            channels = ChannelSetup(gains=cfg.channels.gain_array(self.model.groups)[None],
+                                    refs=self._kin.channel_references(cfg.objective_posture[None, :]),
+                                    delays=cfg.channels.delays, noise=cfg.channels.noise_channels(cfg.noise_cutoff_hz))
         self._core = NeuralController(
             n_sims=1, n_muscles=n, period=cfg.control_period, tau_fb=cfg.tau_fb,
             tau_trans=cfg.tau_trans, u_ff=expand_pairs(cfg.u_ff_pairs, self.model.pair_index),
             kp=kp, kd=kd, L0=L0, v_max=self._kin.vmax_mps, sensory_noise=cfg.sensory_noise,
-            noise_seed=cfg.noise_seed)
+            noise_seed=cfg.noise_seed, channels=channels)
+        # the sensing of tick k is answered with the excitation for k + lead (the schedule's lead)
+        self._stream = StreamingController(self._core)
         self.episodes += 1
-        self._stream = None
-        if cfg.channels.any_active:
-            from stance_controller.neural import StreamingController
-            self._core = NeuralController(
-                n_sims=1, n_muscles=n, period=cfg.control_period, tau_fb=cfg.tau_fb,
-                tau_trans=cfg.tau_trans, u_ff=expand_pairs(cfg.u_ff_pairs, self.model.pair_index),
-                kp=kp, kd=kd, L0=L0, v_max=self._kin.vmax_mps, sensory_noise=cfg.sensory_noise,
-                noise_seed=cfg.noise_seed, channel_gains=cfg.channels.gain_array(self.model.groups)[None],
-                channel_refs=self._kin.channel_references(cfg.objective_posture[None, :]),
-                channel_delays=cfg.channels.delays, channel_noise=cfg.channels.noise_channels(cfg.noise_cutoff_hz))
-            self._stream = StreamingController(self._core)
-            self._subscribe_channels()
-            return   # the excitations start once every topic of tick 0 is in (_advance)
+        if self._stream.uses_channels:
+            self._subscribe_channels()   # the excitations start once every topic of tick 0 is in (_advance)
+            return
         for sub in self._channel_subs:   # no channel gains: the plant need not publish them
             self.destroy_subscription(sub)
         self._channel_subs = []
-        self._prefill(L_initial)
-
-    def _prefill(self, L_initial: np.ndarray) -> None:
-        """Excitations for t_0 … t_{n−1}: from (L(0), L̇ = 0), as the pre-filled delay lines."""
-        u0 = self._core.initial_excitation(L_initial[None, :])[0]
-        for k in range(self.config.n_delay):
-            self._send(k, u0)
 
     def _on_sensing(self, data: bytes) -> None:
         got = self._t_sensing.unpack(data)   # the plant's layout, read in place
@@ -330,32 +320,26 @@ class ControllerNode(Node):
         except ValueError as exc:
             self.get_logger().error(str(exc))
             return
-        if k == 0 and self._last_k == 0 and self._core is not None and self._stream is not None:
+        if k == 0 and self._last_k == 0 and self._stream is not None:
             for j, u in self._s0_sent:   # s_0 repeated by a plant still waiting: answer again
                 self._send(j, u)
             return
-        if k == 0 and self._last_k == 0 and self._core is not None:
-            self._prefill(L)  # s_0 repeated by a plant still waiting for tick 0: answer again
-        elif k == 0:
-            self._start_episode(L)
-            if self._stream is not None:
-                self._parts = {t: v for t, v in self._parts.items() if t == 0}
-                self._last_k = None
-                self._next_k = 0
-                self._put(0, "m", (np.array(L, copy=True), np.array(Ld, copy=True)))
-                return
-        elif self._stream is not None:
-            self._put(k, "m", (np.array(L, copy=True), np.array(Ld, copy=True)))
-            return
-        elif self._core is None:
+        if k == 0:
+            self._start_episode()
+            self._parts = {t: v for t, v in self._parts.items() if t == 0}
+            self._last_k = None
+            self._next_k = 0
+        elif self._stream is None:
             return  # joined mid-episode: wait for the next episode start
-        elif k != self._last_k + 1:
+        elif not self._stream.uses_channels and k != self._next_k:
             self.gaps += 1
             self.get_logger().error(f"muscle states jumped from tick {self._last_k} to {k}; "
                                     f"this episode no longer matches direct mode")
-        self._last_k = k
-        u = self._core.excitation_for_future(L[None, :], Ld[None, :], tick=k)[0]
-        self._send(k + self.config.n_delay, u)
+            if k < self._next_k:
+                return
+            self._parts.clear()
+            self._next_k = k
+        self._put(k, "m", (np.array(L, copy=True), np.array(Ld, copy=True)))
 
     # ------------------------------------------------------------------ vestibular / visual
     def _subscribe_channels(self) -> None:
@@ -390,8 +374,8 @@ class ControllerNode(Node):
         if rem:
             self.get_logger().error(f"{part} stamp off the tick grid; ignored")
             return
-        if (self._stream is None and k != 0) or (self._stream is not None and 0 < k < self._next_k) \
-                or (self._stream is not None and k == 0 and self._next_k > 0):
+        live = self._stream is not None and self._stream.uses_channels
+        if (not live and k != 0) or (live and 0 < k < self._next_k) or (live and k == 0 and self._next_k > 0):
             return   # no episode with channels running (tick 0 may precede its muscle state), or done
         self._put(k, part, np.array(v, copy=True))
 
@@ -401,19 +385,22 @@ class ControllerNode(Node):
             self._advance()
 
     def _advance(self) -> None:
-        """Answer every tick whose muscle state, Imu and head messages are all in, in order."""
+        """Answer every tick whose muscle state (and, with channels, Imu and head messages) is in, in order."""
         from stance_sim.sensors import vestibular_inputs
         while True:
             k = self._next_k
             parts = self._parts.get(k)
-            if parts is None or len(parts) < 4:
+            channels = self._stream.uses_channels
+            if parts is None or "m" not in parts or (channels and len(parts) < 4):
                 return
             del self._parts[k]
             L, Ld = parts["m"]
-            v = parts["imu"]
-            q = np.array([v[3], v[0], v[1], v[2]])     # (w, x, y, z)
-            pitch, rate = vestibular_inputs(q, np.ascontiguousarray(v[13:16]))
-            z = np.array([pitch, rate, parts["head"][0], parts["head_vel"][0]])
+            z = None
+            if channels:
+                v = parts["imu"]
+                q = np.array([v[3], v[0], v[1], v[2]])     # (w, x, y, z)
+                pitch, rate = vestibular_inputs(q, np.ascontiguousarray(v[13:16]))
+                z = np.array([pitch, rate, parts["head"][0], parts["head_vel"][0]])
             if k == 0:
                 self._s0_sent = self._stream.start(L, z)
             j, u = self._stream.step(k, L, Ld, z)

@@ -31,9 +31,9 @@ from stance_sim.plant import Plant, Sensing, ground_shift_track, tick_time
 from stance_sim.timing import ticks, window_ticks
 
 from . import episode_kernel
-from .channels import DEFAULT_DELAYS, channel_inputs, expand_channel_gains, noise_parameters
+from .channels import DEFAULT_DELAYS, channel_inputs, expand_channel_gains
 from .gains import GAIN_NAMES
-from .neural import NeuralController
+from .neural import ChannelSetup, NeuralController
 
 N_GAINS = len(GAIN_NAMES)
 
@@ -337,93 +337,75 @@ def run_episodes(
 
 def _run(plant: Plant, model: StanceModel, spec: EpisodeSpec, config: EpisodeConfig,
          on_tick: Callable[[int, Sensing, np.ndarray], None] | None, trace: bool = False) -> EpisodeResult:
-    B = spec.n
-    n_muscles = len(model.muscle_names)
     s = plant.reset(spec.initial_posture, spec.initial_activation)
     L0 = plant.mt_lengths_at(spec.objective_posture)
     n_ticks = ticks(config.duration, config.control_period)
     period = config.control_period
-    k_window = window_ticks(config.activation_window, n_ticks, period)
     q0 = s.q.copy()
+    tal = episode_kernel.new_tally(q0, period, window_ticks(config.activation_window, n_ticks, period), n_ticks,
+                                   plant.n_muscles, trace)
     compiled = plant.backend == "numba" and not config.record_every and on_tick is None
     extra: dict = {"L0": L0, "q0": q0}
     channels = _channel_setup(plant, model, spec, config)
     if channels is not None:
-        extra["channel_refs"] = channels["channel_refs"]
+        extra["channel_refs"] = channels.refs
+    ctrl = NeuralController(n_sims=spec.n, n_muscles=plant.n_muscles, period=period, tau_fb=config.tau_fb,
+                            tau_trans=config.tau_trans, u_ff=spec.u_ff, kp=spec.kp, kd=spec.kd, L0=L0,
+                            v_max=plant.vmax_mps, sensory_noise=config.sensory, noise_seed=plant.noise_seeds,
+                            channels=channels)
     traj = None
     if compiled:
-        ch = {} if channels is None else dict(channels, channel_ticks=tuple(ticks(t, period) for t in config.channel_delays),
-                                              channel_noise=noise_parameters(config.channel_noise, period))
-        out = episode_kernel.run_rows(plant, spec.u_ff, spec.kp, spec.kd, L0, 0.0,
-                                      ticks(config.tau_fb, period), ticks(config.tau_trans, period), n_ticks,
-                                      k_window, sensory_noise=config.sensory, noise_seed=plant.noise_seeds,
-                                      trace=trace, **ch)
-        j_stab, act_sum, n_window, final_q = out["j_stab"], out["act_sum"], out["n_window"], out["final_q"]
-        if trace:
-            extra["trace"] = out["trace"]
-        failed, fail_time, fail_reason = plant.failed.copy(), plant.fail_time, plant.fail_reason
+        episode_kernel.run_rows(plant, ctrl, tal, n_ticks)
+        final_q, failed, fail_time, fail_reason = tal.final_q, plant.failed.copy(), plant.fail_time, plant.fail_reason
     else:
-        j_stab, act_sum, n_window, s, traj, tr = _run_ticks(plant, spec, config, L0, q0, n_ticks, k_window,
-                                                            on_tick, trace, channels)
-        if trace:
-            extra["trace"] = tr
+        s, traj = _run_ticks(plant, ctrl, config, tal, n_ticks, on_tick)
         final_q, failed, fail_time, fail_reason = s.q.copy(), s.failed, s.fail_time, list(s.fail_reason)
+    if trace:
+        extra["trace"] = tal.trace
     t_fail = np.where(failed, fail_time, config.duration)
     j_fail = objective_terms(t_fail, config.duration)
     mean_act = None
     if config.activation_window is not None:
         with np.errstate(invalid="ignore", divide="ignore"):
-            mean_act = act_sum / np.maximum(n_window, 1)[:, None]
-        mean_act[n_window == 0] = np.nan
+            mean_act = tal.act_sum / np.maximum(tal.n_window, 1)[:, None]
+        mean_act[tal.n_window == 0] = np.nan
     return EpisodeResult(
         t_fail=t_fail,
         fail_reason=list(fail_reason),
         j_fail=j_fail,
-        j_stability=j_stab,
+        j_stability=tal.j_stab,
         mean_activation=mean_act,
         final_posture=final_q,
         trajectory=traj,
         extra=extra,
-        j=episode_cost(j_fail, j_stab),
+        j=episode_cost(j_fail, tal.j_stab),
         uff_norm=uff_norm(spec.u_ff),
         u_ff_eq15=None if mean_act is None else mean_act.copy(),
         seed=None if config.seed is None else int(config.seed),
     )
 
 
-def _channel_setup(plant: Plant, model: StanceModel, spec: EpisodeSpec, config: EpisodeConfig) -> dict | None:
-    """Per-muscle channel gains (B, 4, M) and set points (B, 2) when some row uses a channel."""
+def _channel_setup(plant: Plant, model: StanceModel, spec: EpisodeSpec, config: EpisodeConfig) -> ChannelSetup | None:
+    """The controller's channels (per-muscle gains (B, 4, M), set points (B, 2), delays, noise)
+    when some row uses a channel."""
     if spec.channel_gains is None or not np.any(spec.channel_gains != 0):
         return None
-    return {"channel_gains": expand_channel_gains(spec.channel_gains, model.groups),
-            "channel_refs": plant.channel_references(spec.objective_posture)}
+    return ChannelSetup(gains=expand_channel_gains(spec.channel_gains, model.groups),
+                        refs=plant.channel_references(spec.objective_posture), delays=config.channel_delays,
+                        noise=config.channel_noise)
 
 
-def _run_ticks(plant: Plant, spec: EpisodeSpec, config: EpisodeConfig, L0: np.ndarray, q0: np.ndarray,
-               n_ticks: int, k_window: tuple[int, int],
-               on_tick: Callable[[int, Sensing, np.ndarray], None] | None, trace: bool = False,
-               channels: dict | None = None):
-    """The episode tick by tick from Python (recording, hooks, the numpy reference plant)."""
-    B = spec.n
-    n_muscles = plant.n_muscles
-    period = config.control_period
+def _run_ticks(plant: Plant, ctrl: NeuralController, config: EpisodeConfig, tal: episode_kernel.Tally,
+               n_ticks: int, on_tick: Callable[[int, Sensing, np.ndarray], None] | None):
+    """The episode tick by tick from Python (recording, hooks, the numpy reference plant): the
+    compiled loop's steps (``ctrl.step``, ``plant.step``, ``episode_kernel.tally_rows``) one by one."""
     s = plant.sensing
-    ch = {} if channels is None else dict(channels, channel_delays=config.channel_delays,
-                                          channel_noise=config.channel_noise)
-    ctrl = NeuralController(
-        n_sims=B, n_muscles=n_muscles, period=period,
-        tau_fb=config.tau_fb, tau_trans=config.tau_trans,
-        u_ff=spec.u_ff, kp=spec.kp, kd=spec.kd, L0=L0, v_max=plant.vmax_mps,
-        sensory_noise=config.sensory, noise_seed=plant.noise_seeds, **ch,
-    )
     uses = ctrl.uses_channels
     ctrl.reset(s.mt_length, channel_inputs(s) if uses else None)
-    tr = np.full((B, n_ticks + 1 if trace else 0, 2), np.nan)
-    if trace:
-        tr[:, 0] = np.stack([s.com[:, 0], _cop_x(plant)], axis=1)
-    j_stab = np.zeros(B)
-    act_sum = np.zeros((B, n_muscles))
-    n_window = np.zeros(B, dtype=np.int64)
+    tracing = tal.trace.shape[1] > 0
+    if tracing:
+        tal.trace[:, 0] = np.stack([s.com[:, 0], _cop_x(plant)], axis=1)
+    no_trace = np.zeros(plant.n_sims)
     rec: dict[str, list] | None = {k: [] for k in ("t",) + TRAJECTORY_FIELDS} if config.record_every else None
 
     def record(sens: Sensing) -> None:
@@ -435,19 +417,14 @@ def _run_ticks(plant: Plant, spec: EpisodeSpec, config: EpisodeConfig, L0: np.nd
         record(s)
     for k in range(n_ticks):
         u = ctrl.step(s.mt_length, s.mt_velocity, channel_inputs(s) if uses else None)
-        running_before = ~s.failed
+        standing = ~s.failed
         active = ~plant.frozen
         s_next = plant.step(u)
         if on_tick is not None:
             on_tick(k, s, u)
-        # Eq 18 over the tick that just ended, for simulations that were standing during it
-        episode_kernel.stability_increments(s_next.q, q0, period, running_before, j_stab)
         s = s_next
-        if trace:
-            tr[active, k + 1] = np.stack([s.com[:, 0], _cop_x(plant)], axis=1)[active]
-        if k_window[0] <= k + 1 <= k_window[1]:
-            act_sum[active] += s.activation[active]
-            n_window += active
+        episode_kernel.tally_rows(tal, k, standing, active, s.q, s.activation, s.com[:, 0] if tracing else no_trace,
+                                  _cop_x(plant) if tracing else no_trace)
         if rec is not None and (k + 1) % config.record_every == 0:
             record(s)
         if plant.frozen.all():
@@ -457,7 +434,7 @@ def _run_ticks(plant: Plant, spec: EpisodeSpec, config: EpisodeConfig, L0: np.nd
         traj = {"t": np.asarray(rec["t"])}
         for name in TRAJECTORY_FIELDS:
             traj[name] = np.stack(rec[name])
-    return j_stab, act_sum, n_window, s, traj, tr
+    return s, traj
 
 
 def _cop_x(plant: Plant) -> np.ndarray:

@@ -1,21 +1,16 @@
-"""The controller's feedback law as one stateless compiled core (paper Eq 5, 9–11).
+"""Stateless compiled pieces of the controller's feedback law (paper Eq 5, 9–11).
 
-Per muscle i of one simulation, from a (delayed) sensing of MT length L (m) and lengthening
-velocity L̇ (m/s):
+The law itself, per muscle i of one simulation, from delayed samples of MT length L (m) and
+lengthening velocity L̇ (m/s), is :func:`stance_controller.control_kernel.law_row`:
 
-    e_i = clip(u_ff,i + kp_i·(L_i − L0_i)/L0_i + kd_i·(L̇_i − L̇0_i)/V_max,i,  0.01, 1)
+    e_i = clip(u_ff,i + kp_i·(L_i − L0_i)/L0_i + kd_i·(L̇_i − L̇0_i)/V_max,i [+ drive_i],  0.01, 1)
 
 L0 = MT lengths at the objective posture (m), L̇0 the reference velocity (0 in the paper), V_max =
-vmax·l_o (m/s). Sensory noise (:func:`sensed_row`) is added to the sensing of tick k before it
-enters the τ_fb line: L + sd_L·L0·n, L̇ + sd_L̇·V_max·n, with n keyed on (seed, k, muscle)
-(:mod:`stance_sim.noise`; white or low-pass coloured). Direct-mode episodes (compiled, :mod:`stance_controller.episode_kernel`), the
-batched :class:`~stance_controller.neural.NeuralController` and the live controller node all call
-:func:`feedback_row`, so the same sensing gives the same excitation bit for bit everywhere. With
-vestibular/visual gains (:mod:`stance_controller.channels`) they call :func:`feedback_row_drive`,
-which adds the channels' drive (:func:`channel_drive_row`) before the clip.
-
-  from stance_controller.feedback import feedback_excitation
-  e = feedback_excitation(L, Ldot, u_ff, kp, kd, L0, Ldot0, v_max)    # all (B, M) → (B, M)
+vmax·l_o (m/s). This module holds what it is built from: the clip (:func:`bounded`), the
+vestibular/visual drive (:func:`channel_drive_row`, :mod:`stance_controller.channels`), and the
+sensory noise added to the sensing of tick k before it enters its delay line (:func:`sensed_row`:
+L + sd_L·L0·n, L̇ + sd_L̇·V_max·n, with n keyed on (seed, k, muscle), :mod:`stance_sim.noise`; white
+or low-pass coloured; :func:`sensed_channel` for a channel's two signals).
 """
 from __future__ import annotations
 
@@ -30,7 +25,7 @@ U_MIN, U_MAX = ACTIVATION_MIN, 1.0
 
 
 @jit
-def _bounded(e):
+def bounded(e):
     """e clipped to [U_MIN, U_MAX] (NaN stays NaN)."""
     if e != e:
         return e
@@ -39,23 +34,6 @@ def _bounded(e):
     if e > U_MAX:
         return U_MAX
     return e
-
-
-@jit
-def feedback_row(L, Ldot, u_ff, kp, kd, L0, Ldot0, v_max, out):
-    """Excitation (M,) of one simulation from its sensing L (m), L̇ (m/s) into ``out`` (see module)."""
-    for i in range(L.shape[0]):
-        e = u_ff[i] + kp[i] * ((L[i] - L0[i]) / L0[i]) + kd[i] * ((Ldot[i] - Ldot0[i]) / v_max[i])
-        out[i] = _bounded(e)
-
-
-@jit
-def feedback_row_drive(L, Ldot, u_ff, kp, kd, L0, Ldot0, v_max, drive, out):
-    """:func:`feedback_row` plus the vestibular/visual drive (M,) of :func:`channel_drive_row`,
-    added before the clip: e = (u_ff + kp·ΔL/L0 + kd·ΔL̇/V_max) + drive."""
-    for i in range(L.shape[0]):
-        e = u_ff[i] + kp[i] * ((L[i] - L0[i]) / L0[i]) + kd[i] * ((Ldot[i] - Ldot0[i]) / v_max[i])
-        out[i] = _bounded(e + drive[i])
 
 
 @jit
@@ -90,43 +68,6 @@ def sensed_channel(z, seed, k, stream, cpar, state, out):
     else:
         out[0] = z[0]
         out[1] = z[1]
-
-
-@jit
-def _feedback_rows(L, Ldot, u_ff, kp, kd, L0, Ldot0, v_max, out):
-    for b in range(L.shape[0]):
-        feedback_row(L[b], Ldot[b], u_ff[b], kp[b], kd[b], L0[b], Ldot0[b], v_max[b], out[b])
-
-
-def feedback_excitation(L, Ldot, u_ff, kp, kd, L0, Ldot0, v_max) -> np.ndarray:
-    """:func:`feedback_row` over B rows: every argument (B, M) float64 → excitation (B, M)."""
-    args = [np.ascontiguousarray(a, dtype=float) for a in (L, Ldot, u_ff, kp, kd, L0, Ldot0, v_max)]
-    out = np.empty(args[0].shape)
-    _feedback_rows(*args, out)
-    return out
-
-
-@jit
-def _feedback_rows_drive(L, Ldot, u_ff, kp, kd, L0, Ldot0, v_max, gains, z_vest, z_vis, refs, use, out):
-    drive = np.empty(L.shape[1])
-    for b in range(L.shape[0]):
-        if use[b, 0] != 0 or use[b, 1] != 0:
-            channel_drive_row(gains[b], z_vest[b], z_vis[b], refs[b], use[b], drive)
-            feedback_row_drive(L[b], Ldot[b], u_ff[b], kp[b], kd[b], L0[b], Ldot0[b], v_max[b], drive, out[b])
-        else:
-            feedback_row(L[b], Ldot[b], u_ff[b], kp[b], kd[b], L0[b], Ldot0[b], v_max[b], out[b])
-
-
-def feedback_excitation_channels(L, Ldot, u_ff, kp, kd, L0, Ldot0, v_max, gains, z_vest, z_vis, refs,
-                                 use) -> np.ndarray:
-    """:func:`feedback_excitation` with the vestibular/visual drive of :func:`channel_drive_row`:
-    gains (B, 4, M), z_vest and z_vis (B, 2) as delayed, refs (B, 2), use (B, 2) int flags."""
-    args = [np.ascontiguousarray(a, dtype=float) for a in (L, Ldot, u_ff, kp, kd, L0, Ldot0, v_max)]
-    out = np.empty(args[0].shape)
-    _feedback_rows_drive(*args, np.ascontiguousarray(gains, dtype=float), np.ascontiguousarray(z_vest, dtype=float),
-                         np.ascontiguousarray(z_vis, dtype=float), np.ascontiguousarray(refs, dtype=float),
-                         np.ascontiguousarray(use, dtype=np.int64), out)
-    return out
 
 
 @jit

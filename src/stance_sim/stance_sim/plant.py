@@ -290,8 +290,8 @@ class Plant:
             self._reference = ReferencePhysics(self)
 
     # ------------------------------------------------------------------ compiled-kernel inputs
-    def layout(self) -> tuple:
-        """The model constants and indices of :mod:`stance_sim.tick`, as one tuple of arrays."""
+    def layout(self) -> tick.PlantLayout:
+        """The model constants and indices of :mod:`stance_sim.tick`, by name (:class:`tick.PlantLayout`)."""
         m = self.muscles
         mjm = self.mj_model
         idim = np.array([mjm.nq, mjm.nv, mjm.nu, mjm.nbody, mjm.nsite, mjm.ntendon, self.substeps,
@@ -306,7 +306,8 @@ class Plant:
                                                  lim.transition]).reshape(6, len(lim)), dtype=float)
         i64 = lambda a: np.ascontiguousarray(a, dtype=np.int64)  # noqa: E731
         f64 = lambda a: np.ascontiguousarray(a, dtype=float)    # noqa: E731
-        return (i64(self._tendon_ids), i64(self._actuator_ids), m._const, m._tab, m._tab_par, idim, fpar,
+        return tick.PlantLayout(
+                i64(self._tendon_ids), i64(self._actuator_ids), m._const, m._tab, m._tab_par, idim, fpar,
                 i64(self._sphere_site_ids), i64(self._sphere_body_ids), i64(self._root_of_sphere),
                 f64(self._sphere_radius), f64(stiffness(self._sphere_radius, c)), cpar, i64(self._sphere_foot),
                 i64(self._foot_body_ids), i64(self._limit_q_adr), i64(self._limit_v_adr), lim_par,
@@ -317,6 +318,15 @@ class Plant:
     def state_arrays(self) -> tuple:
         """(act, exc, fib, ft, sph, wr, status, steps): the live per-simulation state (tick.py)."""
         return self.act, self.exc, self.fib, self.ft, self.sph, self.wr, self.status, self.steps
+
+    def kernel_view(self) -> tick.PlantKernel:
+        """The plant as the compiled kernels take it (:class:`stance_sim.tick.PlantKernel`): MuJoCo
+        pointers and field addresses, the layout, the live state arrays, the perturbations, the
+        motor noise and the sensor spec. Build it after ``set_pushes`` / ``set_ground_track``
+        (they replace those arrays); the state arrays are shared, not copied."""
+        spec_i, spec_f = self.sensor_spec
+        return tick.PlantKernel(self._mptr, self._dptrs, self._addrs, self.layout_cached, *self.state_arrays(),
+                                self.push, self.ground, self.motor, spec_i, spec_f)
 
     # ------------------------------------------------------------------ geometry helpers
     def _posture_qpos(self, q7: np.ndarray, penetration: float) -> np.ndarray:
@@ -398,9 +408,9 @@ class Plant:
         self.motor[2][:] = 0.0
         rows = np.arange(self.n_sims, dtype=np.int64)
         if self.backend == "numba":
-            tick.settle_rows(rows, self._addrs, self.layout_cached, self.act, self.fib, self.ft, self.sph, self.wr,
-                             self.steps, self.ground, self.muscles.tol, self.muscles.max_extra_iters)
-            tick.sense_rows(rows, self._addrs, self.layout_cached, self.sph, self._sense_buf, *self.sensor_spec)
+            pk = self.kernel_view()
+            tick.settle_rows(rows, pk, self.muscles.tol, self.muscles.max_extra_iters)
+            tick.sense_rows(rows, pk, self._sense_buf)
         else:
             self._reference.settle(rows)
             self._reference.sense(rows, self._sense_buf, tick_acc=False)
@@ -491,9 +501,7 @@ class Plant:
         if self.backend == "numpy":
             self._reference.step(rows, u, self._sense_buf)
             return
-        layout = self.layout_cached
-        args = (self._mptr, self._dptrs, self._addrs, layout) + self.state_arrays() + (
-            u, self.push, self.ground, self.motor, self._sense_buf) + self.sensor_spec
+        args = (self.kernel_view(), u, self._sense_buf)
         n = min(self.nthread, rows.size)
         if n <= 1:
             tick.step_rows(rows, *args)
@@ -507,10 +515,10 @@ class Plant:
             f.result()
 
     @property
-    def layout_cached(self) -> tuple:
+    def layout_cached(self) -> tick.PlantLayout:
         """:meth:`layout`, built once (the plant's constants do not change after construction)."""
         lay = getattr(self, "_layout", None)
-        if lay is None or lay[5][10] != int(self.freeze_failed):
+        if lay is None or lay.idim[tick.FREEZE] != int(self.freeze_failed):
             lay = self._layout = self.layout()
         return lay
 

@@ -29,7 +29,10 @@ Arrays of the plant (see :class:`stance_sim.plant.Plant`), B simulations:
                     the safeguarded solve (a count since reset: a solver diagnostic)
   steps (B,)        int64: physics steps since reset
 
-``layout`` is the tuple of :meth:`stance_sim.plant.Plant.layout` (model constants and indices).
+``layout`` is the :class:`PlantLayout` of :meth:`stance_sim.plant.Plant.layout` (model constants and
+indices, by name); the kernels take a :class:`PlantKernel` (``Plant.kernel_view()``): the model and
+MjData pointers, the layout, the state arrays above, the perturbations, the motor noise and the
+sensor spec, each by name.
 Perturbations (``push`` (B, P, 6): per simulation, body id, force x/y/z N, first and end physics
 step; ``ground`` (N, 2): support-surface x position m and velocity m/s per physics step) are
 optional: empty arrays mean none, and then the arithmetic is exactly the unperturbed one.
@@ -38,6 +41,8 @@ excitation before it acts, keyed on (seed, tick, muscle) (:mod:`stance_sim.noise
 (mode 0) u + sd·n or scaled (mode 1) u·(1 + sd·n); sd = 0 adds nothing.
 """
 from __future__ import annotations
+
+from collections import namedtuple
 
 import numpy as np
 
@@ -54,11 +59,38 @@ CODE_DIVERGED, CODE_COM_LOW, CODE_SPHERE = 0, 1, 2
 # positions in the layout's integer dimensions (idim) and float parameters (fpar)
 _NQ, _NV, _NU, _NBODY, _NSITE, _NTENDON, _NSUB, _COMPLIANT, _FIXED_ITERS, _MAX_EXTRA, _FREEZE = range(11)
 _DT, _BETA, _TOL, _AMIN, _TACT, _TDACT, _SPEED, _COMZ, _TOTAL_MASS = range(9)
+#: position of the freeze-failed flag in PlantLayout.idim
+FREEZE = _FREEZE
+
+
+#: Model constants and indices of a plant (:meth:`stance_sim.plant.Plant.layout`): MuJoCo ids of
+#: the 70 tendons and actuators, the muscle constants (cm, tab, par), integer dimensions ``idim``
+#: and float parameters ``fpar`` (positions ``_NQ``… and ``_DT``… below), the contact spheres
+#: (site/body/root ids, radii m, stiffness, cpar), their feet, the coordinate limits, the failure
+#: spheres, body masses (kg) and roots, and the qpos/qvel addresses (2, 10) of the coordinates.
+PlantLayout = namedtuple("PlantLayout", (
+    "tendon_ids", "act_ids", "cm", "tab", "par", "idim", "fpar", "site_ids", "body_ids", "root_ids", "radii",
+    "kstiff", "cpar", "foot_idx", "foot_bodies", "lim_q", "lim_v", "lim_par", "fail_spheres", "body_mass",
+    "body_root", "qv_adr"))
+
+#: Everything a compiled kernel needs of a plant (``Plant.kernel_view()``): the MjModel pointer,
+#: per-simulation MjData pointers (B,) and field addresses (B, F), the :class:`PlantLayout`, the
+#: state arrays (module docstring), pushes, ground track, motor noise and the sensor spec
+#: (:func:`stance_sim.sensors.sensor_spec`).
+PlantKernel = namedtuple("PlantKernel", (
+    "m_ptr", "d_ptrs", "addrs", "layout", "act", "exc", "fib", "ft", "sph", "wr", "status", "steps", "push",
+    "ground", "motor", "spec_i", "spec_f"))
+
+#: Live float64 views (flattened) of one MjData's fields: positions, velocities, actuator
+#: controls, applied body wrenches and joint forces, tendon lengths (m) and velocities (m/s), site
+#: positions, body velocities, subtree CoMs (m, world frame) and body CoMs.
+DataViews = namedtuple("DataViews", ("qpos", "qvel", "ctrl", "xfrc", "qfrc", "ten_length", "ten_velocity",
+                                     "site_xpos", "cvel", "subtree_com", "xipos"))
 
 
 @jit
-def _views(addr, idim):
-    """Live float64 views of one MjData's fields (flattened)."""
+def data_views(addr, idim):
+    """:class:`DataViews` of the MjData at field addresses ``addr`` (``idim``: PlantLayout.idim)."""
     nq = idim[_NQ]
     nv = idim[_NV]
     nb = idim[_NBODY]
@@ -73,7 +105,7 @@ def _views(addr, idim):
     cvel = mjc.f64_array(addr[mjc.F_CVEL], nb * 6)
     subtree_com = mjc.f64_array(addr[mjc.F_SUBTREE_COM], nb * 3)
     xipos = mjc.f64_array(addr[mjc.F_XIPOS], nb * 3)
-    return qpos, qvel, ctrl, xfrc, qfrc, ten_length, ten_velocity, site_xpos, cvel, subtree_com, xipos
+    return DataViews(qpos, qvel, ctrl, xfrc, qfrc, ten_length, ten_velocity, site_xpos, cvel, subtree_com, xipos)
 
 
 @jit
@@ -92,24 +124,27 @@ def _ground_at(ground, n, out):
 @jit
 def contact_update(b, layout, views, sph, wr, steps, ground, g6):
     """Sphere forces and foot wrenches of simulation b at its current state (step ``steps[b]``)."""
-    (tendon_ids, act_ids, cm, tab, par, idim, fpar, site_ids, body_ids, root_ids, radii, kstiff, cpar,
-     foot_idx, foot_bodies, lim_q, lim_v, lim_par, fail_spheres, body_mass, body_root, qv_adr) = layout
-    (qpos, qvel, ctrl, xfrc, qfrc, ten_length, ten_velocity, site_xpos, cvel, subtree_com, xipos) = views
+    lay = layout
     _ground_at(ground, steps[b], g6)
-    kernels.contact_row(site_xpos, cvel, subtree_com, xipos, site_ids, body_ids, root_ids, radii, kstiff,
-                        cpar, foot_idx, foot_bodies, g6, sph[b], wr[b])
+    kernels.contact_row(views.site_xpos, views.cvel, views.subtree_com, views.xipos, lay.site_ids, lay.body_ids,
+                        lay.root_ids, lay.radii, lay.kstiff, lay.cpar, lay.foot_idx, lay.foot_bodies, g6, sph[b],
+                        wr[b])
 
 
 @jit
-def plant_tick(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, status, steps, u, push, ground, motor):
-    """Advance simulation b by one control tick with excitation u (M,) held (see module docstring).
+def plant_tick(pk, b, u):
+    """Advance simulation b of ``pk`` (a PlantKernel) one control tick with excitation u (M,) held.
 
     A non-finite excitation entry acts as the activation floor. Returns True while the simulation
     keeps stepping (False once it is frozen: diverged, or failed with freezing on)."""
-    (tendon_ids, act_ids, cm, tab, par, idim, fpar, site_ids, body_ids, root_ids, radii, kstiff, cpar,
-     foot_idx, foot_bodies, lim_q, lim_v, lim_par, fail_spheres, body_mass, body_root, qv_adr) = layout
-    views = _views(addr, idim)
-    (qpos, qvel, ctrl, xfrc, qfrc, ten_length, ten_velocity, site_xpos, cvel, subtree_com, xipos) = views
+    layout = pk.layout
+    tendon_ids, act_ids, idim, fpar, cm, tab, par = (layout.tendon_ids, layout.act_ids, layout.idim, layout.fpar,
+                                                     layout.cm, layout.tab, layout.par)
+    act, exc, fib, ft, sph, wr, status, steps = pk.act, pk.exc, pk.fib, pk.ft, pk.sph, pk.wr, pk.status, pk.steps
+    m_ptr, d_ptr, push, ground, motor = pk.m_ptr, pk.d_ptrs[b], pk.push, pk.ground, pk.motor
+    views = data_views(pk.addrs[b], idim)
+    qpos, qvel, ctrl, xfrc, qfrc = views.qpos, views.qvel, views.ctrl, views.xfrc, views.qfrc
+    ten_length, ten_velocity, subtree_com = views.ten_length, views.ten_velocity, views.subtree_com
     M = act.shape[1]
     a_min = fpar[_AMIN]
     for j in range(M):
@@ -137,13 +172,13 @@ def plant_tick(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, status
     for sub in range(idim[_NSUB]):
         n = steps[b]
         # 1. forces of the current state
-        kernels.limit_torques_row(qpos, qvel, lim_q, lim_v, lim_par, qfrc)
+        kernels.limit_torques_row(qpos, qvel, layout.lim_q, layout.lim_v, layout.lim_par, qfrc)
         for j in range(M):
             ctrl[act_ids[j]] = -ft[b, j]
         for i in range(nb * 6):
             xfrc[i] = 0.0
-        for f in range(foot_bodies.shape[0]):
-            o = 6 * foot_bodies[f]
+        for f in range(layout.foot_bodies.shape[0]):
+            o = 6 * layout.foot_bodies[f]
             for c in range(6):
                 xfrc[o + c] = wr[b, f, c]
         pb = push[b]
@@ -188,8 +223,8 @@ def plant_tick(b, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, status
         if subtree_com[2] < fpar[_COMZ]:
             code = CODE_COM_LOW
         else:
-            for k in range(fail_spheres.shape[0]):
-                if sph[b, fail_spheres[k], 2] <= 0.0:
+            for k in range(layout.fail_spheres.shape[0]):
+                if sph[b, layout.fail_spheres[k], 2] <= 0.0:
                     code = CODE_SPHERE + k
                     break
         if code >= 0:
@@ -204,10 +239,11 @@ def sense_row(b, addr, layout, sph, out_k):
     """Kinematic sensing of simulation b into out_k (K,): joint and pelvis coordinates and rates
     (qv_adr order), MT lengths and velocities, CoM and its velocity, the per-foot ground
     reactions (torque about the world origin) and the CoP — see :func:`sense_slices`."""
-    (tendon_ids, act_ids, cm, tab, par, idim, fpar, site_ids, body_ids, root_ids, radii, kstiff, cpar,
-     foot_idx, foot_bodies, lim_q, lim_v, lim_par, fail_spheres, body_mass, body_root, qv_adr) = layout
-    views = _views(addr, idim)
-    (qpos, qvel, ctrl, xfrc, qfrc, ten_length, ten_velocity, site_xpos, cvel, subtree_com, xipos) = views
+    tendon_ids, idim, fpar, qv_adr = layout.tendon_ids, layout.idim, layout.fpar, layout.qv_adr
+    foot_idx, body_mass, body_root = layout.foot_idx, layout.body_mass, layout.body_root
+    views = data_views(addr, idim)
+    qpos, qvel, ten_length, ten_velocity = views.qpos, views.qvel, views.ten_length, views.ten_velocity
+    cvel, subtree_com, xipos = views.cvel, views.subtree_com, views.xipos
     M = tendon_ids.shape[0]
     o = 0
     nj = qv_adr.shape[1]
@@ -305,44 +341,42 @@ def sense_width(n_muscles: int, n_coords: int = 10) -> int:
 def _channels(addr, layout, spec_i, spec_f, tick_acc, row):
     """The :mod:`stance_sim.sensors` row at the end of a sensing row (acceleration over the tick
     when ``tick_acc``: the previous tick's head velocity is still in the row)."""
-    idim = layout[5]
-    fpar = layout[6]
+    idim = layout.idim
+    fpar = layout.fpar
     c = row.shape[0] - sensors.WIDTH
     period = fpar[_DT] * idim[_NSUB] if tick_acc else 0.0
     sensors.channels_row(addr, spec_i, spec_f, period, row[c:])
 
 
 @jit
-def step_rows(rows, m_ptr, d_ptrs, addrs, layout, act, exc, fib, ft, sph, wr, status, steps, u, push, ground,
-              motor, sense_out, spec_i, spec_f):
-    """One control tick for the simulations ``rows`` (each with its row of u (B, M)), then their
-    sensing rows into sense_out (B, K) (``spec_i``, ``spec_f``: :func:`stance_sim.sensors.sensor_spec`).
-    Rows are independent: any split over threads is exact."""
+def step_rows(rows, pk, u, sense_out):
+    """One control tick for the simulations ``rows`` of the :class:`PlantKernel` ``pk`` (each with
+    its row of u (B, M)), then their sensing rows into sense_out (B, K). Rows are independent:
+    any split over threads is exact."""
     for r in range(rows.shape[0]):
         b = rows[r]
-        plant_tick(b, m_ptr, d_ptrs[b], addrs[b], layout, act, exc, fib, ft, sph, wr, status, steps, u[b],
-                   push, ground, motor)
+        plant_tick(pk, b, u[b])
     for r in range(rows.shape[0]):
         b = rows[r]
-        sense_row(b, addrs[b], layout, sph, sense_out[b])
-        _channels(addrs[b], layout, spec_i, spec_f, True, sense_out[b])
+        sense_row(b, pk.addrs[b], pk.layout, pk.sph, sense_out[b])
+        _channels(pk.addrs[b], pk.layout, pk.spec_i, pk.spec_f, True, sense_out[b])
 
 
 @jit
-def sense_rows(rows, addrs, layout, sph, sense_out, spec_i, spec_f):
+def sense_rows(rows, pk, sense_out):
     """Sensing rows of ``rows`` at their current state (after a reset: zero head acceleration)."""
     for r in range(rows.shape[0]):
         b = rows[r]
-        sense_row(b, addrs[b], layout, sph, sense_out[b])
-        _channels(addrs[b], layout, spec_i, spec_f, False, sense_out[b])
+        sense_row(b, pk.addrs[b], pk.layout, pk.sph, sense_out[b])
+        _channels(pk.addrs[b], pk.layout, pk.spec_i, pk.spec_f, False, sense_out[b])
 
 
 @jit
-def settle_rows(rows, addrs, layout, act, fib, ft, sph, wr, steps, ground, tol, max_extra):
+def settle_rows(rows, pk, tol, max_extra):
     """After a reset: static muscle equilibrium at the current MT lengths and activations, and the
     contact of the current state, for ``rows`` (compliant or rigid per the layout)."""
-    (tendon_ids, act_ids, cm, tab, par, idim, fpar, site_ids, body_ids, root_ids, radii, kstiff, cpar,
-     foot_idx, foot_bodies, lim_q, lim_v, lim_par, fail_spheres, body_mass, body_root, qv_adr) = layout
+    lay = pk.layout
+    act, fib, ft = pk.act, pk.fib, pk.ft
     M = act.shape[1]
     L = np.empty(M)
     zero = np.zeros(M)
@@ -351,16 +385,18 @@ def settle_rows(rows, addrs, layout, act, fib, ft, sph, wr, steps, ground, tol, 
     g6 = np.empty(6)
     for r in range(rows.shape[0]):
         b = rows[r]
-        views = _views(addrs[b], idim)
-        ten_length = views[5]
+        views = data_views(pk.addrs[b], lay.idim)
+        ten_length = views.ten_length
         for j in range(M):
-            L[j] = ten_length[tendon_ids[j]]
-        if idim[_COMPLIANT]:
-            kernels.muscle_equilibrium_row(L, act[b], cm, tab, par, fpar[_AMIN], tol, max_extra, x, ft[b])
+            L[j] = ten_length[lay.tendon_ids[j]]
+        if lay.idim[_COMPLIANT]:
+            kernels.muscle_equilibrium_row(L, act[b], lay.cm, lay.tab, lay.par, lay.fpar[_AMIN], tol, max_extra, x,
+                                           ft[b])
         else:
-            kernels.muscle_row_rigid(L, zero, act[b], cm, tab, par, fpar[_BETA], fpar[_AMIN], x, ft[b], v)
+            kernels.muscle_row_rigid(L, zero, act[b], lay.cm, lay.tab, lay.par, lay.fpar[_BETA], lay.fpar[_AMIN], x,
+                                     ft[b], v)
         for j in range(M):
             fib[b, 0, j] = x[j]
             fib[b, 1, j] = x[j]
             fib[b, 2, j] = 0.0
-        contact_update(b, layout, views, sph, wr, steps, ground, g6)
+        contact_update(b, lay, views, pk.sph, pk.wr, pk.steps, pk.ground, g6)
