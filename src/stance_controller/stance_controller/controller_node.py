@@ -15,6 +15,12 @@ replaces all of the above with the preset's values). Changes are validated as a 
 update keeps the previous values and returns the reason) and take effect at the next episode
 (the next sensing stamped 0), so an episode never mixes parameter sets.
 
+Force feedback, integral and command filter (``stance_controller.control_kernel``, preset sections
+of the same names): ``force_feedback.delay`` (s), ``force_feedback.gains.<kf_group>`` (9, signed,
+dimensionless; the force is the ``effort`` of ``stance/muscle_states``, tendon force N),
+``integral.gains.<ki_group>`` (9, 1/s), ``integral.limit`` (> 0), ``command_filter.tau`` (s ≥ 0).
+All zero: exactly the controller without them.
+
 Vestibular and visual channels (``stance_controller.channels``, docs/multisensory.md):
 ``vestibular.delay`` / ``visual.delay`` (s), ``vestibular.gains.<name>`` / ``visual.gains.<name>``
 (18 each, signed; 1/rad, s/rad and 1/m, s/m), ``vestibular.noise.pitch``, ``…noise.pitch_rate``,
@@ -96,6 +102,60 @@ class ControllerConfig:
             sections[name] = pm.validate_channel(name, sec, per)
         self.channels = Channels.from_sections(sections)
         self.noise_cutoff_hz = float(cut)
+        self._pathways(values, model, per)
+
+    def _pathways(self, values: dict, model, per: float) -> None:
+        """force_feedback.* / integral.* / command_filter.tau, validated as preset sections."""
+        from stance_sim import preset as pm
+        from stance_controller.gains import FORCE_GAIN_NAMES, INTEGRAL_GAIN_NAMES, expand_group_gains
+
+        sec = pathway_sections(values)
+        ff, ig, cf = (pm.validate_pathway(name, sec[name], per) for name in C.PATHWAY_NAMES)
+        #: force-feedback delay (s), per-muscle gains kf (70,); integral gains ki (70,) 1/s and
+        #: limit; command-filter time constant (s)
+        self.force_delay = ff["delay"]
+        self.force_gains = expand_group_gains([ff["gains"][g] for g in FORCE_GAIN_NAMES], model)
+        self.integral_gains = expand_group_gains([ig["gains"][g] for g in INTEGRAL_GAIN_NAMES], model)
+        self.integral_limit = ig["limit"]
+        self.command_tau = cf["tau"]
+
+    @property
+    def uses_pathways(self) -> bool:
+        """True when force feedback, the integral or the command filter is on."""
+        return bool(self.force_gains.any() or self.integral_gains.any() or self.command_tau > 0)
+
+
+def pathway_sections(values: dict) -> dict[str, dict]:
+    """The force_feedback / integral / command_filter preset sections of flat parameter values
+    (absent names: the defaults)."""
+    from stance_sim import preset as pm
+
+    out = {}
+    for name in C.PATHWAY_NAMES:
+        sec = pm.pathway_defaults(name)
+        for key, default in sec.items():
+            if isinstance(default, dict):
+                sec[key] = {g: values.get(f"{name}.{key}.{g}", v) for g, v in default.items()}
+            else:
+                sec[key] = values.get(f"{name}.{key}", default)
+        out[name] = sec
+    return out
+
+
+def pathway_parameter_values(preset=None) -> dict:
+    """The ``force_feedback.*`` / ``integral.*`` / ``command_filter.*`` parameters of a preset
+    (absent sections, or no preset: off)."""
+    from stance_sim.preset import pathway_defaults
+
+    out = {}
+    for name in C.PATHWAY_NAMES:
+        sec = pathway_defaults(name) if preset is None else preset.pathway(name)
+        for key, v in sec.items():
+            if isinstance(v, dict):
+                out.update({f"{name}.{key}.{g}": float(x) for g, x in v.items()})
+            else:
+                out[f"{name}.{key}"] = float(v)
+    return out
 
 
 def _group(values: dict, prefix: str) -> dict:
@@ -122,6 +182,7 @@ def preset_parameter_values(path: str, model, period: float | None = None) -> di
         out[k] = float(n.get(k, 0.0))   # a preset without a noise section means no noise
     out["noise_seed"] = int(n.get("seed", 0))
     out.update(channel_parameter_values(p))
+    out.update(pathway_parameter_values(p))
     return out
 
 
@@ -171,6 +232,7 @@ class ControllerNode(Node):
         base.update({f"gains.{g}": 0.0 for g in gains_mod.GAIN_NAMES})
         base.update({f"objective_posture.{j}": 0.0 for j in JOINT_NAMES})
         base.update(channel_parameter_values())
+        base.update(pathway_parameter_values())
         seed0 = 0
         if preset:
             base.update(preset_parameter_values(preset, self.model))
@@ -179,11 +241,13 @@ class ControllerNode(Node):
                  "sensory_noise": "fraction of L0", "sensory_velocity_noise": "fraction of V_max",
                  "vestibular.delay": "s", "visual.delay": "s", "vestibular.noise.pitch": "rad",
                  "vestibular.noise.pitch_rate": "rad/s", "visual.noise.head_position": "m",
-                 "visual.noise.head_velocity": "m/s"}
+                 "visual.noise.head_velocity": "m/s", "force_feedback.delay": "s",
+                 "integral.limit": "activation", "command_filter.tau": "s"}
         for name, value in base.items():
             unit = units.get(name, "rad" if name.startswith("objective_posture.") else "1")
+            unit = "1/s" if name.startswith("integral.gains.") else unit
             channel, _, rest = name.partition(".gains.")
-            if rest:   # vestibular.gains.kp_… / visual.gains.kd_…
+            if rest and channel in GAIN_UNITS:   # vestibular.gains.kp_… / visual.gains.kd_…
                 unit = GAIN_UNITS[channel][0 if rest.startswith("kp") else 1]
             d(name, float(value), ParameterDescriptor(description=f"{name} [{unit}]"))
         d("noise_seed", seed0, ParameterDescriptor(description="seed of the sensory noise, keyed on (seed, tick, muscle)"))
@@ -271,7 +335,8 @@ class ControllerNode(Node):
     def _start_episode(self) -> None:
         """A new controller for the episode starting now, from the pending configuration: its
         delays registered in one schedule (stance_controller.schedule), run as a stream."""
-        from stance_controller.neural import ChannelSetup, NeuralController, StreamingController, expand_pairs
+        from stance_controller.neural import (ChannelSetup, NeuralController, PathwaySetup, StreamingController,
+                                              expand_pairs)
 
         cfg = self.config = self._pending
         self._per_ns = rc.period_ns(cfg.control_period)
@@ -283,11 +348,16 @@ class ControllerNode(Node):
             channels = ChannelSetup(gains=cfg.channels.gain_array(self.model.groups)[None],
                                     refs=self._kin.channel_references(cfg.objective_posture[None, :]),
                                     delays=cfg.channels.delays, noise=cfg.channels.noise_channels(cfg.noise_cutoff_hz))
+        pathways = None
+        if cfg.uses_pathways:   # F0: the model card's nominal forces (the sensor's scale)
+            pathways = PathwaySetup(force_gains=cfg.force_gains[None], F0=np.asarray(self.model.params["F0"], float),
+                                    force_delay=cfg.force_delay, integral_gains=cfg.integral_gains[None],
+                                    integral_limit=cfg.integral_limit, command_tau=cfg.command_tau)
         self._core = NeuralController(
             n_sims=1, n_muscles=n, period=cfg.control_period, tau_fb=cfg.tau_fb,
             tau_trans=cfg.tau_trans, u_ff=expand_pairs(cfg.u_ff_pairs, self.model.pair_index),
             kp=kp, kd=kd, L0=L0, v_max=self._kin.vmax_mps, sensory_noise=cfg.sensory_noise,
-            noise_seed=cfg.noise_seed, channels=channels)
+            noise_seed=cfg.noise_seed, channels=channels, pathways=pathways)
         # the sensing of tick k is answered with the excitation for k + lead (the schedule's lead)
         self._stream = StreamingController(self._core)
         self.episodes += 1
@@ -307,9 +377,9 @@ class ControllerNode(Node):
             return
         try:
             if got is not None:
-                L, Ld = got[1][0], got[1][1]
+                L, Ld, F = got[1][0], got[1][1], got[1][2]
             elif msg.name == self.muscle_names:  # the plant's order: no re-ordering needed
-                L, Ld = rc.as_numpy(msg.position), rc.as_numpy(msg.velocity)
+                L, Ld, F = rc.as_numpy(msg.position), rc.as_numpy(msg.velocity), rc.as_numpy(msg.effort)
                 if L.size != len(self.muscle_names) or Ld.size != L.size:
                     raise ValueError("muscle_states: position/velocity lengths differ from name")
             else:
@@ -317,6 +387,8 @@ class ControllerNode(Node):
                                        "muscle_states")
                 Ld = rc.reorder_by_name(msg.name, rc.as_numpy(msg.velocity), self._index,
                                         "muscle_states.velocity")
+                F = rc.as_numpy(msg.effort)
+                F = rc.reorder_by_name(msg.name, F, self._index, "muscle_states.effort") if F.size else F
         except ValueError as exc:
             self.get_logger().error(str(exc))
             return
@@ -339,7 +411,10 @@ class ControllerNode(Node):
                 return
             self._parts.clear()
             self._next_k = k
-        self._put(k, "m", (np.array(L, copy=True), np.array(Ld, copy=True)))
+        if self._stream.ctrl.uses_force and F.size != L.size:
+            self.get_logger().error("muscle_states: force feedback needs the tendon forces (effort, N); ignored")
+            return
+        self._put(k, "m", (np.array(L, copy=True), np.array(Ld, copy=True), np.array(F, copy=True)))
 
     # ------------------------------------------------------------------ vestibular / visual
     def _subscribe_channels(self) -> None:
@@ -394,7 +469,8 @@ class ControllerNode(Node):
             if parts is None or "m" not in parts or (channels and len(parts) < 4):
                 return
             del self._parts[k]
-            L, Ld = parts["m"]
+            L, Ld, F = parts["m"]
+            F = F if F.size else None
             z = None
             if channels:
                 v = parts["imu"]
@@ -402,8 +478,8 @@ class ControllerNode(Node):
                 pitch, rate = vestibular_inputs(q, np.ascontiguousarray(v[13:16]))
                 z = np.array([pitch, rate, parts["head"][0], parts["head_vel"][0]])
             if k == 0:
-                self._s0_sent = self._stream.start(L, z)
-            j, u = self._stream.step(k, L, Ld, z)
+                self._s0_sent = self._stream.start(L, z, F)
+            j, u = self._stream.step(k, L, Ld, z, F)
             if k == 0:
                 self._s0_sent = self._s0_sent + [(j, u)]
                 for jj, uu in self._s0_sent:

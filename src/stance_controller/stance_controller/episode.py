@@ -33,7 +33,7 @@ from stance_sim.timing import ticks, window_ticks
 from . import episode_kernel
 from .channels import DEFAULT_DELAYS, channel_inputs, expand_channel_gains
 from .gains import GAIN_NAMES
-from .neural import ChannelSetup, NeuralController
+from .neural import ChannelSetup, NeuralController, PathwaySetup
 
 N_GAINS = len(GAIN_NAMES)
 
@@ -91,6 +91,12 @@ class EpisodeConfig:
     vestibular_rate_noise: float = 0.0
     visual_noise: float = 0.0
     visual_velocity_noise: float = 0.0
+    #: sensory delay of the force-feedback pathway (s), then tau_trans
+    force_delay: float = 0.04
+    #: bound on the integral term |I| (activation units)
+    integral_limit: float = 0.2
+    #: time constant of the first-order low-pass on the computed excitation (s; 0 = none)
+    command_tau: float = 0.0
 
     def __post_init__(self) -> None:
         if self.seed is not None and (isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer))):
@@ -111,11 +117,18 @@ class EpisodeConfig:
                 raise ValueError(f"activation_window {self.activation_window} must satisfy 0 <= t1 < t2 <= duration")
         if self.record_every < 0:
             raise ValueError("record_every must be >= 0")
-        for name in ("vestibular_delay", "visual_delay"):
+        if not (np.isfinite(self.integral_limit) and self.integral_limit > 0):
+            raise ValueError(f"integral_limit must be > 0 (activation units), got {self.integral_limit!r}")
+        if not (np.isfinite(self.command_tau) and self.command_tau >= 0):
+            raise ValueError(f"command_tau must be a finite number of seconds >= 0, got {self.command_tau!r}")
+        for name in ("vestibular_delay", "visual_delay", "force_delay"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value >= 0):
                 raise ValueError(f"{name} must be a non-negative number of seconds, got {value}")
-            ticks(value, self.control_period) if value > 0 else None
+            try:
+                ticks(value, self.control_period) if value > 0 else None
+            except ValueError as exc:
+                raise ValueError(f"{name}: {exc}") from None
         for name in ("sensory_noise", "sensory_velocity_noise", "motor_noise", "noise_cutoff_hz", "vestibular_noise",
                      "vestibular_rate_noise", "visual_noise", "visual_velocity_noise"):
             v = getattr(self, name)
@@ -176,6 +189,10 @@ class EpisodeSpec:
     #: (B,36) vestibular then visual group gains (GAIN_NAMES order each; stance_controller.channels)
     #: or None: proprioception only
     channel_gains: np.ndarray | None = None
+    #: (B,70) per-muscle force-feedback gains kf (dimensionless) or None: no force feedback
+    force_gains: np.ndarray | None = None
+    #: (B,70) per-muscle integral gains ki (1/s) or None: no integral term
+    integral_gains: np.ndarray | None = None
 
     @property
     def n(self) -> int:
@@ -206,6 +223,17 @@ class EpisodeSpec:
             if not np.isfinite(arr).all():
                 raise ValueError("EpisodeSpec.channel_gains contains NaN or inf")
             out["channel_gains"] = arr
+        for name in ("force_gains", "integral_gains"):
+            if getattr(self, name) is not None:
+                arr = np.asarray(getattr(self, name), dtype=float)
+                try:
+                    arr = np.broadcast_to(arr, (B, n_muscles)).copy()
+                except ValueError as exc:
+                    raise ValueError(f"EpisodeSpec.{name} must broadcast to ({B}, {n_muscles}), got {arr.shape}") \
+                        from exc
+                if not np.isfinite(arr).all():
+                    raise ValueError(f"EpisodeSpec.{name} contains NaN or inf")
+                out[name] = arr
         return EpisodeSpec(**out)
 
     def subset(self, rows) -> "EpisodeSpec":
@@ -233,12 +261,14 @@ class EpisodeResult:
 
 
 def preset_episode(model: StanceModel, preset, n: int = 1) -> tuple[EpisodeSpec, dict]:
-    """(EpisodeSpec of ``n`` identical rows, EpisodeConfig fields of its channels) from a full
-    :class:`stance_sim.preset.Preset`: its postures, u_ff (also the initial activation), gains and,
-    when it has non-zero vestibular/visual gains, their group gains; the channel fields are the
-    delays and noise of the preset's ``vestibular``/``visual`` sections (defaults when absent)."""
+    """(EpisodeSpec of ``n`` identical rows, EpisodeConfig fields of its channels and pathways)
+    from a full :class:`stance_sim.preset.Preset`: its postures, u_ff (also the initial
+    activation), gains and, when non-zero, the vestibular/visual group gains and the per-muscle
+    force-feedback and integral gains; the fields are the delays and noise of the preset's
+    ``vestibular``/``visual`` sections, the force delay, integral limit and command-filter τ of
+    its ``force_feedback``/``integral``/``command_filter`` sections (defaults when absent)."""
     from .channels import Channels
-    from .gains import expand_gains
+    from .gains import FORCE_GAIN_NAMES, INTEGRAL_GAIN_NAMES, expand_gains, expand_group_gains
     from .neural import expand_pairs
 
     if not preset.complete:
@@ -247,10 +277,17 @@ def preset_episode(model: StanceModel, preset, n: int = 1) -> tuple[EpisodeSpec,
     u = rows(expand_pairs(preset.u_ff_array(list(model.pair_names)), model.pair_index))
     kp, kd = expand_gains(rows(preset.gains_array()), model.groups)
     ch = Channels.from_preset(preset)
+    force, integral, filt = (preset.pathway(name) for name in ("force_feedback", "integral", "command_filter"))
+    kf = np.array([force["gains"][g] for g in FORCE_GAIN_NAMES])
+    ki = np.array([integral["gains"][g] for g in INTEGRAL_GAIN_NAMES])
     spec = EpisodeSpec(initial_posture=rows(preset.posture_array("initial")),
                        objective_posture=rows(preset.posture_array("objective")), initial_activation=u.copy(),
-                       u_ff=u, kp=kp, kd=kd, channel_gains=rows(ch.group_gains()) if ch.any_active else None)
-    return spec, ch.config_fields()
+                       u_ff=u, kp=kp, kd=kd, channel_gains=rows(ch.group_gains()) if ch.any_active else None,
+                       force_gains=rows(expand_group_gains(kf, model)) if kf.any() else None,
+                       integral_gains=rows(expand_group_gains(ki, model)) if ki.any() else None)
+    fields = dict(ch.config_fields(), force_delay=force["delay"], integral_limit=integral["limit"],
+                  command_tau=filt["tau"])
+    return spec, fields
 
 
 def objective_terms(t_fail: np.ndarray, duration: float) -> np.ndarray:
@@ -352,7 +389,7 @@ def _run(plant: Plant, model: StanceModel, spec: EpisodeSpec, config: EpisodeCon
     ctrl = NeuralController(n_sims=spec.n, n_muscles=plant.n_muscles, period=period, tau_fb=config.tau_fb,
                             tau_trans=config.tau_trans, u_ff=spec.u_ff, kp=spec.kp, kd=spec.kd, L0=L0,
                             v_max=plant.vmax_mps, sensory_noise=config.sensory, noise_seed=plant.noise_seeds,
-                            channels=channels)
+                            channels=channels, pathways=_pathway_setup(model, spec, config))
     traj = None
     if compiled:
         episode_kernel.run_rows(plant, ctrl, tal, n_ticks)
@@ -395,13 +432,24 @@ def _channel_setup(plant: Plant, model: StanceModel, spec: EpisodeSpec, config: 
                         noise=config.channel_noise)
 
 
+def _pathway_setup(model: StanceModel, spec: EpisodeSpec, config: EpisodeConfig) -> PathwaySetup | None:
+    """Force feedback, integral and command filter of the controller, when any is on. F0 is the
+    model card's nominal force (the strength factor weakens the muscles, not the sensor)."""
+    kf, ki = spec.force_gains, spec.integral_gains
+    on = (kf is not None and np.any(kf != 0)) or (ki is not None and np.any(ki != 0)) or config.command_tau > 0
+    if not on:
+        return None
+    return PathwaySetup(force_gains=kf, F0=np.asarray(model.params["F0"], dtype=float), force_delay=config.force_delay,
+                        integral_gains=ki, integral_limit=config.integral_limit, command_tau=config.command_tau)
+
+
 def _run_ticks(plant: Plant, ctrl: NeuralController, config: EpisodeConfig, tal: episode_kernel.Tally,
                n_ticks: int, on_tick: Callable[[int, Sensing, np.ndarray], None] | None):
     """The episode tick by tick from Python (recording, hooks, the numpy reference plant): the
     compiled loop's steps (``ctrl.step``, ``plant.step``, ``episode_kernel.tally_rows``) one by one."""
     s = plant.sensing
     uses = ctrl.uses_channels
-    ctrl.reset(s.mt_length, channel_inputs(s) if uses else None)
+    ctrl.reset(s.mt_length, channel_inputs(s) if uses else None, s.tendon_force)
     tracing = tal.trace.shape[1] > 0
     if tracing:
         tal.trace[:, 0] = np.stack([s.com[:, 0], _cop_x(plant)], axis=1)
@@ -416,7 +464,7 @@ def _run_ticks(plant: Plant, ctrl: NeuralController, config: EpisodeConfig, tal:
     if rec is not None:
         record(s)
     for k in range(n_ticks):
-        u = ctrl.step(s.mt_length, s.mt_velocity, channel_inputs(s) if uses else None)
+        u = ctrl.step(s.mt_length, s.mt_velocity, channel_inputs(s) if uses else None, s.tendon_force)
         standing = ~s.failed
         active = ~plant.frozen
         s_next = plant.step(u)

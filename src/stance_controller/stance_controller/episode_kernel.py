@@ -2,8 +2,9 @@
 
 Per control tick k of simulation b (the order of :func:`stance_controller.episode.run_episodes`):
 
-  1. the sensing of the current state: MT lengths and velocities of the 70 tendons and, when the
-     row uses a vestibular/visual channel, (θ, θ̇, x, ẋ) (:mod:`stance_sim.sensors`);
+  1. the sensing of the current state: MT lengths and velocities of the 70 tendons, their tendon
+     forces (N) and, when the row uses a vestibular/visual channel, (θ, θ̇, x, ẋ)
+     (:mod:`stance_sim.sensors`);
   2. :func:`stance_controller.control_kernel.control_row`: sensory noise, the delay lines of
      :mod:`stance_controller.schedule`, the feedback law, the τ_trans line → the excitation acting;
   3. it acts over the tick: :func:`stance_sim.tick.plant_tick`;
@@ -121,7 +122,7 @@ def episode_row(pk, law, st, tal, b, n_ticks):
     chan = uses_channels(law, b)
     tracing = tal.trace.shape[1] > 0
     _sense(pk, views, b, L, Ld, chan, crow, z)
-    prefill_row(law, st, b, L, z, u)   # the lines start from (L(0), 0) and (θ(0), 0), (x(0), 0)
+    prefill_row(law, st, b, L, z, pk.ft[b], u)   # the lines start from (L(0), 0), (θ(0), 0), (x(0), 0), F(0)
     if tracing:
         tal.trace[b, 0, 0] = views.subtree_com[0]
         tal.trace[b, 0, 1] = _cop_x(pk.sph, b)
@@ -129,7 +130,7 @@ def episode_row(pk, law, st, tal, b, n_ticks):
     cop_x = 0.0
     for k in range(n_ticks):
         _sense(pk, views, b, L, Ld, chan, crow, z)
-        control_row(law, st, b, k, L, Ld, z, u)
+        control_row(law, st, b, k, L, Ld, z, pk.ft[b], u)
         standing = pk.status[b, 0] == 0
         alive = tick.plant_tick(pk, b, u)
         for c in range(nj):

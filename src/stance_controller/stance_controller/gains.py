@@ -15,6 +15,8 @@ from stance_sim.errors import PresetError
 #: The nine muscle groups of Eq 11 and the 18 gain names, in the order of (B, 18) gain arrays
 #: (defined with the graph's contract: they are the controller's ``gains.<name>`` parameters).
 from stance_sim.contract import GAIN_GROUPS as GROUPS, GAIN_NAMES  # noqa: E402
+#: The 9 group gains of the force-feedback (kf) and integral (ki) pathways, GROUPS order.
+from stance_sim.contract import FORCE_GAIN_NAMES, INTEGRAL_GAIN_NAMES  # noqa: E402
 #: Eq 12–14 scale of each group relative to the extensor gains (P, D).
 PATTERN_SCALE: dict[str, float] = {
     g: (0.2 if g == "biarticular" else 1.0 if g.endswith("_ext") else 0.5) for g in GROUPS
@@ -85,3 +87,15 @@ def expand_gains(gains: Mapping[str, float | np.ndarray] | np.ndarray,
     kp = arr[:, 0::2][:, gi]
     kd = arr[:, 1::2][:, gi]
     return kp, kd
+
+
+def expand_group_gains(values9: np.ndarray | Sequence[float], model) -> np.ndarray:
+    """Per-muscle values (70,) (or (B, 70) from (B, 9)) from one value per group (GROUPS order, e.g.
+    FORCE_GAIN_NAMES / INTEGRAL_GAIN_NAMES): a muscle takes its group's value, as kp/kd do.
+    ``model``: a StanceModel (its ``groups``) or the per-muscle group names themselves."""
+    v = np.asarray(values9, dtype=float)
+    if v.ndim not in (1, 2) or v.shape[-1] != len(GROUPS):
+        raise PresetError(f"group gains: expected {len(GROUPS)} values (one per group {GROUPS}), got shape {v.shape}")
+    if not np.all(np.isfinite(v)):
+        raise PresetError("group gains: non-finite values")
+    return v[..., group_indices(getattr(model, "groups", model))]

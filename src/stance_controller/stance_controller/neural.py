@@ -27,7 +27,7 @@ from .channels import channel_use, noise_parameters
 from .feedback import U_MAX, U_MIN, sensory_parameters
 from .schedule import DelaySchedule
 
-__all__ = ["ChannelSetup", "NeuralController", "StreamingController", "expand_pairs", "U_MIN", "U_MAX"]
+__all__ = ["ChannelSetup", "PathwaySetup", "NeuralController", "StreamingController", "expand_pairs", "U_MIN", "U_MAX"]
 
 
 def expand_pairs(values: np.ndarray, pair_index: Sequence[int] | np.ndarray) -> np.ndarray:
@@ -59,18 +59,38 @@ class ChannelSetup:
     noise: tuple | None = None
 
 
+@dataclass(frozen=True)
+class PathwaySetup:
+    """The force-feedback, integral and command-filter pathways of a controller (all off by
+    default; docs: :mod:`stance_controller.control_kernel`): ``force_gains`` kf (B, M)
+    dimensionless and ``F0`` (M,) N the muscles' nominal max isometric forces, sensed
+    ``force_delay`` s earlier; ``integral_gains`` ki (B, M) 1/s bounded by ``integral_limit``
+    (> 0, activation units); ``command_tau`` (s ≥ 0) the time constant of the low-pass on the
+    computed excitation."""
+
+    force_gains: np.ndarray | None = None
+    F0: np.ndarray | None = None
+    force_delay: float = 0.04
+    integral_gains: np.ndarray | None = None
+    integral_limit: float = 0.2
+    command_tau: float = 0.0
+
+
 class NeuralController:
     """Batched controller of B simulations × M muscles (see module docstring for the law)."""
 
     def __init__(self, n_sims: int, n_muscles: int, period: float, tau_fb: float, tau_trans: float,
                  u_ff: np.ndarray, kp: np.ndarray, kd: np.ndarray, L0: np.ndarray,
-                 v_max: np.ndarray, Ldot0: np.ndarray | float = 0.0, sensory_noise=None,
-                 noise_seed: int | np.ndarray = 0, channels: ChannelSetup | None = None) -> None:
+                 v_max: np.ndarray, sensory_noise=None,
+                 noise_seed: int | np.ndarray = 0, channels: ChannelSetup | None = None,
+                 pathways: PathwaySetup | None = None) -> None:
         """period, tau_fb, tau_trans in s; u_ff, kp, kd, L0 (m) broadcastable to (B, M);
-        v_max (M,) or (B, M) in m/s; Ldot0 (m/s, default 0 as in the paper). ``sensory_noise``:
+        v_max (M,) or (B, M) in m/s; the reference velocity L̇0 is 0 as in the paper
+        (``set_params(Ldot0=…)`` changes it, m/s). ``sensory_noise``:
         (NoiseChannel on L as a fraction of L0, NoiseChannel on L̇ as a fraction of V_max) or None,
         keyed on (``noise_seed``, sensing tick, muscle) — the same draws as direct mode; one seed
-        or one per simulation (B,). ``channels``: the vestibular/visual channels (None: none)."""
+        or one per simulation (B,). ``channels``: the vestibular/visual channels (None: none);
+        ``pathways``: force feedback, integral, command filter (None: none)."""
         self.n_sims = int(n_sims)
         self.n_muscles = int(n_muscles)
         self.period = float(period)
@@ -90,6 +110,7 @@ class NeuralController:
         self.schedule.register("proprioceptive", self.tau_fb)
         for c, name in enumerate(("vestibular", "visual")):
             self.schedule.register(name, ch.delays[c], used=bool(self.channel_use[:, c].any()))
+        self._pathways(pathways or PathwaySetup())
         self.n_fb = self.schedule.ticks("proprioceptive")
         self.n_trans = self.schedule.n_trans
         self.channel_ticks = (self.schedule.ticks("vestibular"), self.schedule.ticks("visual"))
@@ -97,11 +118,35 @@ class NeuralController:
         self._spar = sensory_parameters(sensory_noise, self.period)
         self.noise_seeds = np.broadcast_to(np.asarray(noise_seed, dtype=np.int64), (self.n_sims,)).copy()
         self.v_max = self._arr(v_max, "v_max", positive=True)
-        self.set_params(u_ff=u_ff, kp=kp, kd=kd, L0=L0, Ldot0=Ldot0)
+        self.set_params(u_ff=u_ff, kp=kp, kd=kd, L0=L0, Ldot0=0.0)
         #: the compiled state (delay lines in direct mode, noise filters, pre-fill values)
         self.state = self.new_state()
         self._ready = False
         self._tick = 0
+
+    def _pathways(self, pw: PathwaySetup) -> None:
+        """Check and keep the three further pathways; register the force delay."""
+        if not (np.isfinite(pw.integral_limit) and pw.integral_limit > 0):
+            raise ValueError(f"NeuralController: integral_limit must be > 0, got {pw.integral_limit!r}")
+        if not (np.isfinite(pw.command_tau) and pw.command_tau >= 0):
+            raise ValueError(f"NeuralController: command_tau must be a number of seconds >= 0, got {pw.command_tau!r}")
+        self.force_gains = self._arr(0.0 if pw.force_gains is None else pw.force_gains, "force_gains")
+        self.integral_gains = self._arr(0.0 if pw.integral_gains is None else pw.integral_gains, "integral_gains")
+        force_rows = (self.force_gains != 0).any(axis=1)
+        if force_rows.any() and pw.F0 is None:
+            raise ValueError("NeuralController: force feedback needs F0 (the muscles' nominal forces, N)")
+        self.F0 = self._arr(1.0 if pw.F0 is None else pw.F0, "F0", positive=True)
+        self.integral_limit = float(pw.integral_limit)
+        self.command_tau = float(pw.command_tau)
+        self.filter_gain = self.period / (self.command_tau + self.period)
+        self.path_use = np.stack([force_rows, (self.integral_gains != 0).any(axis=1),
+                                  np.full(self.n_sims, self.command_tau > 0)], axis=1).astype(np.int64)
+        self.schedule.register("force", pw.force_delay, used=bool(force_rows.any()))
+
+    @property
+    def uses_force(self) -> bool:
+        """True when some simulation has a non-zero force-feedback gain (it then needs F)."""
+        return bool(self.path_use[:, 0].any())
 
     @property
     def total_delay_ticks(self) -> int:
@@ -143,7 +188,9 @@ class NeuralController:
             self.Ldot0 = self._arr(Ldot0, "Ldot0")
         #: the compiled parameters (stance_controller.control_kernel.Law)
         self.law = ck.Law(self.u_ff, self.kp, self.kd, self.L0, self.Ldot0, self.v_max, self.channel_gains,
-                          self.channel_refs, self.channel_use, self.noise_seeds, self._spar, self._cpar)
+                          self.channel_refs, self.channel_use, self.noise_seeds, self._spar, self._cpar,
+                          self.force_gains, self.F0, self.integral_gains, self.integral_limit, self.filter_gain,
+                          self.path_use, self.period)
 
     @property
     def uses_channels(self) -> bool:
@@ -172,13 +219,28 @@ class NeuralController:
             raise ValueError(f"NeuralController: channel inputs must have shape ({self.n_sims}, 4), got {z.shape}")
         return z
 
+    def _force(self, F: np.ndarray | None, what: str) -> np.ndarray:
+        """Tendon forces (B, M) N; zeros when no force feedback is used."""
+        if not self.uses_force:
+            return np.zeros(self.shape)
+        if F is None:
+            raise ValueError(f"NeuralController.{what}: force feedback needs the tendon forces F ({self.n_sims}, "
+                             f"{self.n_muscles}) N")
+        return self._check(F, "F")
+
+    @property
+    def stateful(self) -> bool:
+        """True when the integral or the command filter is on (the law then has a state)."""
+        return bool(self.path_use[:, 1:].any())
+
     def excitation_for_future(self, L: np.ndarray, Ldot: np.ndarray, tick: int | None = None) -> np.ndarray:
         """Excitation (B, M) of the proprioceptive law on the sensing (L m, L̇ m/s) of tick k, as
         if it were the delayed sample (it acts at tick k + n_fb + n_trans). With sensory noise,
         pass ``tick`` = k (ticks in order); without it the call is stateless. Controllers with
         channels use :class:`StreamingController`."""
-        if self.uses_channels:
-            raise ValueError("NeuralController.excitation_for_future: with channels, use StreamingController")
+        if self.uses_channels or self.uses_force or self.stateful:
+            raise ValueError("NeuralController.excitation_for_future: with channels, force feedback, the integral "
+                             "or the command filter, use StreamingController")
         L = self._check(L, "L")
         Ldot = self._check(Ldot, "Ldot")
         z = np.zeros((self.n_sims, 4))
@@ -187,7 +249,7 @@ class NeuralController:
             ck.perceive_rows(self.law, self.state, int(tick), L, Ldot, z, sample, np.empty((self.n_sims, 4)))
             L, Ldot = sample[:, :self.n_muscles], sample[:, self.n_muscles:]
         out = np.empty(self.shape)
-        ck.law_rows(self.law, np.ascontiguousarray(L), np.ascontiguousarray(Ldot), z, out)
+        ck.law_rows(self.law, self.state, np.ascontiguousarray(L), np.ascontiguousarray(Ldot), z, out)
         return out
 
     @staticmethod
@@ -203,30 +265,34 @@ class NeuralController:
         (θ(0), 0), (x(0), 0) before t = 0; ``z_initial`` (B, 4) the channel inputs at t = 0)."""
         L = self._check(L_initial, "L_initial")
         out = np.empty(self.shape)
-        ck.law_rows(self.law, L, np.zeros(self.shape), self._prefill_inputs(z_initial, self.n_sims), out)
+        ck.law_rows(self.law, self.state, L, np.zeros(self.shape), self._prefill_inputs(z_initial, self.n_sims), out)
         return out
 
-    def reset(self, L_initial: np.ndarray, z_initial: np.ndarray | None = None) -> None:
+    def reset(self, L_initial: np.ndarray, z_initial: np.ndarray | None = None,
+              F_initial: np.ndarray | None = None) -> None:
         """Pre-fill the τ_fb line with (L_initial, L̇ = 0), the channel lines with (θ(0), 0) and
-        (x(0), 0) from ``z_initial`` (B, 4) (needed when the channels are used), and the τ_trans
-        line with the excitation those give. L_initial (B, M) m."""
+        (x(0), 0) from ``z_initial`` (B, 4) (needed when the channels are used), the force line
+        with ``F_initial`` (B, M) N (= F_ref; needed with force feedback), and the τ_trans line
+        with the excitation those give. L_initial (B, M) m."""
         L = self._check(L_initial, "L_initial")
         z = self._inputs(z_initial, "reset")
-        ck.prefill_rows(self.law, self.state, L, z, np.empty(self.shape))
+        ck.prefill_rows(self.law, self.state, L, z, self._force(F_initial, "reset"), np.empty(self.shape))
         self._tick = 0
         self._ready = True
 
-    def step(self, L: np.ndarray, Ldot: np.ndarray, z: np.ndarray | None = None) -> np.ndarray:
+    def step(self, L: np.ndarray, Ldot: np.ndarray, z: np.ndarray | None = None,
+             F: np.ndarray | None = None) -> np.ndarray:
         """Take the sensing of this tick (L m, L̇ m/s, each (B, M); channel inputs z (B, 4) =
-        (θ, θ̇, x, ẋ) when the channels are used) and return the excitation (B, M) acting at this
-        tick: u_ff + PD of the sensing n_fb + n_trans ticks ago (+ the channels' drive)."""
+        (θ, θ̇, x, ẋ) when the channels are used; tendon forces F (B, M) N with force feedback)
+        and return the excitation (B, M) acting at this tick: u_ff + PD of the sensing n_fb +
+        n_trans ticks ago (+ the channels' drive, the integral, the force term, filtered)."""
         if not self._ready:
             raise RuntimeError("NeuralController.step called before reset(L_initial)")
         L = self._check(L, "L")
         Ldot = self._check(Ldot, "Ldot")
         z = self._inputs(z, "step")
         out = np.empty(self.shape)
-        ck.control_rows(self.law, self.state, self._tick, L, Ldot, z, out)
+        ck.control_rows(self.law, self.state, self._tick, L, Ldot, z, self._force(F, "step"), out)
         self._tick += 1
         return out
 
@@ -271,14 +337,23 @@ class StreamingController:
             raise ValueError(f"StreamingController.{what}: the vestibular/visual channels need z (4,)")
         return self._row(z, 4, "z")
 
-    def start(self, L_initial: np.ndarray, z_initial: np.ndarray | None = None) -> list[tuple[int, np.ndarray]]:
-        """Begin an episode from the sensing at t = 0: the excitations of ticks 0 … lead − 1."""
+    def _F(self, F, what: str) -> np.ndarray:
+        if not self.ctrl.uses_force:
+            return np.zeros((1, self.ctrl.n_muscles))
+        if F is None:
+            raise ValueError(f"StreamingController.{what}: force feedback needs the tendon forces F (M,) N")
+        return self._row(F, self.ctrl.n_muscles, "F")
+
+    def start(self, L_initial: np.ndarray, z_initial: np.ndarray | None = None,
+              F_initial: np.ndarray | None = None) -> list[tuple[int, np.ndarray]]:
+        """Begin an episode from the sensing at t = 0 (MT lengths, channel inputs, tendon forces):
+        the excitations of ticks 0 … lead − 1."""
         M = self.ctrl.n_muscles
         L = self._row(L_initial, M, "L_initial")
         z = self._z(z_initial, "start")
         e0 = np.empty((1, M))
         law = self.ctrl.law
-        ck.prefill_rows(law, self.state, L, z, e0)
+        ck.prefill_rows(law, self.state, L, z, self._F(F_initial, "start"), e0)
         out = [(j, e0[0]) for j in range(self.schedule.n_trans)]
         for m in range(self.schedule.sensory_lead):
             u = np.empty(M)
@@ -288,7 +363,8 @@ class StreamingController:
         self._next = 0
         return out
 
-    def step(self, k: int, L: np.ndarray, Ldot: np.ndarray, z: np.ndarray | None = None) -> tuple[int, np.ndarray]:
+    def step(self, k: int, L: np.ndarray, Ldot: np.ndarray, z: np.ndarray | None = None,
+             F: np.ndarray | None = None) -> tuple[int, np.ndarray]:
         """Take the sensing of tick k (ticks in order from 0; a later tick skips the missing ones,
         and the stream then no longer matches direct mode) → (tick k + lead, excitation (M,))."""
         if not self._started:
@@ -298,6 +374,6 @@ class StreamingController:
         M = self.ctrl.n_muscles
         out = np.empty((1, M))
         ck.control_rows(self.ctrl.law, self.state, int(k), self._row(L, M, "L"), self._row(Ldot, M, "Ldot"),
-                        self._z(z, "step"), out)
+                        self._z(z, "step"), self._F(F, "step"), out)
         self._next = k + 1
         return k + self.lead, out[0]

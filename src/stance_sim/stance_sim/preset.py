@@ -29,8 +29,8 @@ from typing import Any
 import numpy as np
 import yaml
 
-from stance_sim.contract import (CHANNEL_DELAYS, CHANNEL_NAMES, CHANNEL_SIGNALS, DEFAULT_PRESET, GAIN_NAMES, MODELS,
-                                 MUSCLE_SETS, PRESET_KINDS)
+from stance_sim.contract import (CHANNEL_DELAYS, CHANNEL_NAMES, CHANNEL_SIGNALS, DEFAULT_PRESET, FORCE_GAIN_NAMES,
+                                 GAIN_NAMES, INTEGRAL_GAIN_NAMES, MODELS, MUSCLE_SETS, PATHWAY_NAMES, PRESET_KINDS)
 from stance_sim.errors import PresetError
 from stance_sim.timing import ticks
 
@@ -42,7 +42,9 @@ JOINT_NAMES: tuple[str, ...] = (
 N_PAIRS = 35
 KINDS = PRESET_KINDS
 TOP_KEYS = ("name", "kind", "model", "muscle_set", "delays", "posture", "u_ff", "gains", "noise", "vestibular",
-            "visual", "provenance")
+            "visual") + PATHWAY_NAMES + ("provenance",)
+#: defaults of the optional pathway sections (all off; docs in models/presets/SCHEMA.md)
+FORCE_DELAY, INTEGRAL_LIMIT, COMMAND_TAU = 0.04, 0.2, 0.0
 #: the optional noise section: its keys and defaults (units: fractions of L0 and V_max for the
 #: sensory channels, excitation units for the motor channel, Hz; docs in models/presets/SCHEMA.md)
 NOISE_DEFAULTS = {"seed": 0, "sensory_noise": 0.0, "sensory_velocity_noise": 0.0, "motor_noise": 0.0,
@@ -159,6 +161,15 @@ class Preset:
     #: the vestibular and visual sections ({'delay': s, 'gains': {18 names}, 'noise': {signal: SD}},
     #: see validate_channel) of the channels the preset has; absent = zero gains
     channels: dict[str, dict[str, Any]] = field(default_factory=dict)
+    #: the force_feedback / integral / command_filter sections the preset has (see
+    #: validate_pathway); absent = off
+    pathways: dict[str, dict[str, Any]] = field(default_factory=dict)
+
+    def pathway(self, name: str) -> dict[str, Any]:
+        """The ``force_feedback``, ``integral`` or ``command_filter`` section, or its defaults (off)."""
+        if name not in PATHWAY_NAMES:
+            raise PresetError(f"pathway: {name!r} is not one of {PATHWAY_NAMES}")
+        return self.pathways.get(name) or pathway_defaults(name)
 
     def channel(self, name: str) -> dict[str, Any]:
         """The ``vestibular`` or ``visual`` section, or its defaults (zero gains) when absent."""
@@ -205,6 +216,9 @@ class Preset:
             if name in self.channels:
                 c = self.channels[name]
                 d[name] = {"delay": c["delay"], "gains": dict(c["gains"]), "noise": dict(c["noise"])}
+        for name in PATHWAY_NAMES:
+            if name in self.pathways:
+                d[name] = {k: dict(v) if isinstance(v, dict) else v for k, v in self.pathways[name].items()}
         d["provenance"] = dict(self.provenance)
         return d
 
@@ -263,9 +277,10 @@ def validate(doc: Any, pair_names: Sequence[str] | None = None, period: float | 
     prov = dict(_mapping(prov, "provenance"))
     noise = validate_noise(d["noise"]) if d.get("noise") is not None else None
     channels = {c: validate_channel(c, d[c], period) for c in CHANNEL_NAMES if d.get(c) is not None}
+    pathways = {c: validate_pathway(c, d[c], period) for c in PATHWAY_NAMES if d.get(c) is not None}
     return Preset(name=name, kind=kind, model=d["model"], muscle_set=d["muscle_set"], tau_fb=tau_fb,
                   tau_trans=tau_trans, initial_posture=initial, objective_posture=objective,
-                  u_ff=u_ff, gains=gains, provenance=prov, noise=noise, channels=channels)
+                  u_ff=u_ff, gains=gains, provenance=prov, noise=noise, channels=channels, pathways=pathways)
 
 
 def channel_defaults(name: str) -> dict[str, Any]:
@@ -298,6 +313,50 @@ def validate_channel(name: str, section: Any, period: float | None = None) -> di
             if x < 0:
                 raise PresetError(f"{name}.noise.{k}: an SD must be ≥ 0, got {x!r}")
             out["noise"][k] = x
+    return out
+
+
+def pathway_defaults(name: str) -> dict[str, Any]:
+    """A pathway section with its defaults (off): zero gains, FORCE_DELAY, INTEGRAL_LIMIT, COMMAND_TAU."""
+    if name == "force_feedback":
+        return {"delay": FORCE_DELAY, "gains": {g: 0.0 for g in FORCE_GAIN_NAMES}}
+    if name == "integral":
+        return {"gains": {g: 0.0 for g in INTEGRAL_GAIN_NAMES}, "limit": INTEGRAL_LIMIT}
+    if name == "command_filter":
+        return {"tau": COMMAND_TAU}
+    raise PresetError(f"pathway: {name!r} is not one of {PATHWAY_NAMES}")
+
+
+def _group_gains(value: Any, names: Sequence[str], where: str) -> dict[str, float]:
+    """Any of the 9 group gain ``names`` (signed, finite); missing ones are 0."""
+    m = _mapping(value, where)
+    unknown = [k for k in m if k not in names]
+    if unknown:
+        raise PresetError(f"{where}: unknown names {unknown} (allowed: {list(names)})")
+    return {g: _number(m[g], f"{where}.{g}") if g in m else 0.0 for g in names}
+
+
+def validate_pathway(name: str, section: Any, period: float | None = None) -> dict[str, Any]:
+    """A ``force_feedback`` (``delay`` s ≥ 0, a multiple of ``period`` when given; ``gains`` kf_*),
+    ``integral`` (``gains`` ki_* 1/s; ``limit`` > 0) or ``command_filter`` (``tau`` s ≥ 0) section,
+    with the defaults of :func:`pathway_defaults` for missing keys; PresetError naming a bad field."""
+    m = _mapping(section, name)
+    out = pathway_defaults(name)
+    unknown = [k for k in m if k not in out]
+    if unknown:
+        raise PresetError(f"{name}: unknown fields {unknown} (allowed: {', '.join(out)})")
+    if m.get("delay") is not None:
+        out["delay"] = _delay(m["delay"], f"{name}.delay", period)
+    if m.get("gains") is not None:
+        out["gains"] = _group_gains(m["gains"], list(out["gains"]), f"{name}.gains")
+    if m.get("limit") is not None:
+        out["limit"] = _number(m["limit"], f"{name}.limit")
+        if out["limit"] <= 0:
+            raise PresetError(f"{name}.limit: must be > 0 (activation units), got {out['limit']!r}")
+    if m.get("tau") is not None:
+        out["tau"] = _number(m["tau"], f"{name}.tau")
+        if out["tau"] < 0:
+            raise PresetError(f"{name}.tau: a time constant must be ≥ 0 s, got {out['tau']!r}")
     return out
 
 
