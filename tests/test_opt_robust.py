@@ -206,6 +206,31 @@ def test_human_sway_term_counts_noisy_standing_episodes():
     assert human_sway_term(sway, np.array([False, True]), human, fell)[0] == SWAY_CAP
 
 
+def test_pathways_travel_in_the_kernel_layouts(model):
+    """Pathway gains (rows [330:470]) and fields (header [25:28]) reach the episode kernel: the
+    kernel's numbers equal run_episodes' bit for bit, and differ from the pathways off."""
+    from stance_controller.episode import EpisodeConfig, preset_episode, run_episodes
+    spec, ch = preset_episode(model, _preset(model), n=2)
+    ki = np.zeros((2, 70))
+    ki[1] = 3.0
+    kf = np.full((2, 70), 0.2)
+    spec = dataclasses.replace(spec, integral_gains=ki, force_gains=kf)
+    cfg = EpisodeConfig(duration=0.3, activation_window=(0.1, 0.3), force_delay=0.03, integral_limit=0.1,
+                        command_tau=0.02, **{k: v for k, v in ch.items() if k not in K._PATHWAY_FIELDS})
+    rows = K.pack_episode_rows(spec)
+    assert rows.shape == (2, K.EPISODE_P_PATHWAYS)
+    back = K.unpack_episode_rows(rows)
+    assert "channel_gains" not in back and np.array_equal(back["integral_gains"], ki)
+    kw, _ = K.unpack_episode_header(K.pack_episode_header(cfg))
+    assert (kw["force_delay"], kw["integral_limit"], kw["command_tau"]) == (0.03, 0.1, 0.02)
+    res, _ = K.EpisodeKernel(nthread=1)(K.pack_episode_header(cfg), rows)
+    ref = run_episodes(model, spec, cfg, nthread=1)
+    np.testing.assert_array_equal(res[:, 3], ref.j_stability)
+    off = run_episodes(model, dataclasses.replace(spec, integral_gains=None, force_gains=None),
+                       dataclasses.replace(cfg, command_tau=0.0), nthread=1)
+    assert not np.any(off.j_stability == ref.j_stability)
+
+
 def _cli_args(out: pathlib.Path) -> list[str]:
     return ["robust", "--out", str(out), "--seed-preset", "default", "--popsize", "4", "--seed", "2",
             "--stages", "0.3", "0.4", "--stage-generations", "2", "1", "--stage-sigmas", "0.2", "0.1",

@@ -413,6 +413,9 @@ def neural_jobs(header: np.ndarray, rows: np.ndarray, model) -> list[Job]:
     if "channel_gains" in f and np.any(f["channel_gains"] != 0):
         raise ValueError("graph backend: vestibular/visual channel gains are not set on the graphs by this backend; "
                          "run them in direct mode or on the episode workers")
+    if "force_gains" in f or "integral_gains" in f or kw.get("command_tau", 0.0) > 0:
+        raise ValueError("graph backend: the force-feedback, integral and command-filter pathways are not set on "
+                         "the graphs by this backend; run them in direct mode or on the episode workers")
     pair_first = np.array([int(np.flatnonzero(model.pair_index == p)[0]) for p in range(len(model.pair_names))])
     gi = group_indices(model.groups)
     group_first = np.array([int(np.flatnonzero(gi == g)[0]) for g in range(len(GAIN_NAMES) // 2)])

@@ -13,8 +13,12 @@ Episode row layout (P = 294, all SI, joint order ``stance_sim.model.JOINT_NAMES`
     [154:224] kp                          [224:294] kd
     [294:330] (optional, P = 330) vestibular then visual channel group gains (18 each, GAIN_NAMES
               order; stance_controller.channels)
+    [330:400] (optional, P = 470, with [294:330] zeros when there are no channel gains)
+              force-feedback gains kf per muscle;  [400:470] integral gains ki per muscle (1/s)
+              (an all-zero block unpacks as None: the pathway off)
 
-Episode header layout (H = 25; a 19-value header of earlier releases reads as default channels): duration s, dt s, control_period s, tau_fb s, tau_trans s,
+Episode header layout (H = 28; the 19- and 25-value headers of earlier releases read as default
+channels and pathways): duration s, dt s, control_period s, tau_fb s, tau_trans s,
 tendon (0 = compliant, 1 = rigid), window t1 s (nan = none), window t2 s, stop_on_failure (0/1),
 model muscle set (0 = gait2392, 1 = toy), failure spheres (−1 = the plant's default heel and toe
 spheres; otherwise a bit mask over the model's sphere order, 0 = none: only the CoM event),
@@ -23,8 +27,9 @@ limit forces (−1 = the model card's enabled ones, 0 = none, 1 = all of the car
 sensory_velocity_noise (× V_max), motor_noise, motor_noise_mode (0 = additive,
 1 = multiplicative), noise_cutoff_hz; [19:25] vestibular_delay s, visual_delay s,
 vestibular_noise rad, vestibular_rate_noise rad/s, visual_noise m, visual_velocity_noise m/s;
-optionally (H = 28) [25:28] = sway flag (1 = append the sway block to every result row), sway
-window t1 s, t2 s (see :func:`pack_episode_header`'s ``sway_window``).
+[25:28] force_delay s, integral_limit (activation units), command_tau s; optionally (H = 31)
+[28:31] = sway flag (1 = append the sway block to every result row), sway window t1 s, t2 s (see
+:func:`pack_episode_header`'s ``sway_window``).
 Pushes and ground shifts are not transported.
 
 Episode result layout (R = 81): t_fail s, failed (0/1), j_fail, j_stability rad·s,
@@ -51,15 +56,22 @@ EPISODE_P = 2 * N_JOINTS + 4 * N_MUSCLES
 #: row width with the 36 vestibular/visual channel gains appended
 N_CHANNEL_GAINS = 36
 EPISODE_P_CHANNELS = EPISODE_P + N_CHANNEL_GAINS
-EPISODE_H = 25
-_EPISODE_H_V1 = 19
-#: header with the sway block request appended ([25] flag, [26:28] window t1, t2 s)
+#: row width with the force-feedback and integral gains (70 each) after the channel gains
+EPISODE_P_PATHWAYS = EPISODE_P_CHANNELS + 2 * N_MUSCLES
+EPISODE_H = 28
+_EPISODE_H_V1, _EPISODE_H_V2 = 19, 25
+#: header with the sway block request appended ([28] flag, [29:31] window t1, t2 s)
 EPISODE_H_SWAY = EPISODE_H + 3
 #: EpisodeConfig fields carried in header[12:19] as plain floats (seed and mode are coded)
 _NOISE_FIELDS = ("sensory_noise", "sensory_velocity_noise", "motor_noise")
 #: EpisodeConfig fields of the channels, header[19:25]
 _CHANNEL_FIELDS = ("vestibular_delay", "visual_delay", "vestibular_noise", "vestibular_rate_noise", "visual_noise",
                    "visual_velocity_noise")
+#: EpisodeConfig fields of the force-feedback, integral and command-filter pathways, header[25:28]
+_PATHWAY_FIELDS = ("force_delay", "integral_limit", "command_tau")
+_PATHWAY_DEFAULTS = {"force_delay": 0.04, "integral_limit": 0.2, "command_tau": 0.0}
+#: the EpisodeSpec fields of the pathways' per-muscle gains, rows [330:400] and [400:470]
+_PATHWAY_GAINS = ("force_gains", "integral_gains")
 EPISODE_R = 4 + N_MUSCLES + N_JOINTS
 #: result width with the sway block (stance_optimizer.trace_measures.COLUMNS) appended
 N_SWAY = 8
@@ -68,7 +80,8 @@ from stance_sim.contract import MUSCLE_SETS, TENDONS  # noqa: E402  (header code
 
 
 def pack_episode_rows(spec: Any) -> np.ndarray:
-    """Pack an ``EpisodeSpec`` (B rows) into a (B, 294) float array ((B, 330) with channel gains)."""
+    """Pack an ``EpisodeSpec`` (B rows) into a (B, 294) float array ((B, 330) with channel gains,
+    (B, 470) with force-feedback or integral gains)."""
     parts = [np.atleast_2d(np.asarray(getattr(spec, name), dtype=float)) for name in
              ("initial_posture", "objective_posture", "initial_activation", "u_ff", "kp", "kd")]
     widths = (N_JOINTS, N_JOINTS, N_MUSCLES, N_MUSCLES, N_MUSCLES, N_MUSCLES)
@@ -82,6 +95,15 @@ def pack_episode_rows(spec: Any) -> np.ndarray:
         cg = np.atleast_2d(np.asarray(cg, dtype=float))
         if cg.shape != (b, N_CHANNEL_GAINS):
             raise ValueError(f"EpisodeSpec.channel_gains has shape {cg.shape}, expected ({b}, {N_CHANNEL_GAINS})")
+    pw = [getattr(spec, name, None) for name in _PATHWAY_GAINS]
+    if any(g is not None for g in pw):
+        parts.append(np.zeros((b, N_CHANNEL_GAINS)) if cg is None else cg)
+        for name, g in zip(_PATHWAY_GAINS, pw):
+            g = np.zeros((b, N_MUSCLES)) if g is None else np.atleast_2d(np.asarray(g, dtype=float))
+            if g.shape != (b, N_MUSCLES):
+                raise ValueError(f"EpisodeSpec.{name} has shape {g.shape}, expected ({b}, {N_MUSCLES})")
+            parts.append(g)
+    elif cg is not None:
         parts.append(cg)
     return np.concatenate(parts, axis=1)
 
@@ -89,15 +111,20 @@ def pack_episode_rows(spec: Any) -> np.ndarray:
 def unpack_episode_rows(rows: np.ndarray) -> dict[str, np.ndarray]:
     """Inverse of :func:`pack_episode_rows`: the EpisodeSpec fields as (B, ·) arrays."""
     rows = np.atleast_2d(np.asarray(rows, dtype=float))
-    if rows.shape[1] not in (EPISODE_P, EPISODE_P_CHANNELS):
+    if rows.shape[1] not in (EPISODE_P, EPISODE_P_CHANNELS, EPISODE_P_PATHWAYS):
         raise ValueError(f"episode rows have {rows.shape[1]} columns, expected {EPISODE_P} "
-                         f"(or {EPISODE_P_CHANNELS} with channel gains)")
+                         f"(or {EPISODE_P_CHANNELS} with channel gains, {EPISODE_P_PATHWAYS} with pathway gains)")
     j, m = N_JOINTS, N_MUSCLES
     o = [0, j, 2 * j, 2 * j + m, 2 * j + 2 * m, 2 * j + 3 * m, 2 * j + 4 * m]
     names = ("initial_posture", "objective_posture", "initial_activation", "u_ff", "kp", "kd")
     out = {n: rows[:, o[i]:o[i + 1]].copy() for i, n in enumerate(names)}
     if rows.shape[1] == EPISODE_P_CHANNELS:
         out["channel_gains"] = rows[:, EPISODE_P:].copy()
+    if rows.shape[1] == EPISODE_P_PATHWAYS:
+        blocks = {"channel_gains": rows[:, EPISODE_P:EPISODE_P_CHANNELS],
+                  "force_gains": rows[:, EPISODE_P_CHANNELS:EPISODE_P_CHANNELS + m],
+                  "integral_gains": rows[:, EPISODE_P_CHANNELS + m:]}
+        out.update({k: v.copy() for k, v in blocks.items() if np.any(v != 0)})
     return out
 
 
@@ -130,8 +157,8 @@ def mask_spheres(code: float, sphere_names: Any) -> tuple[str, ...] | None:
 
 def pack_episode_header(config: Any, muscle_set: str = "gait2392", sphere_names: Any = None,
                         sway_window: tuple[float, float] | None = None) -> np.ndarray:
-    """Pack an ``EpisodeConfig`` (plus the model's muscle set) into the (25,) header; with
-    ``sway_window`` (t1, t2) s the (28,) header that asks for the sway result block."""
+    """Pack an ``EpisodeConfig`` (plus the model's muscle set) into the (28,) header; with
+    ``sway_window`` (t1, t2) s the (31,) header that asks for the sway result block."""
     from stance_sim.noise import MOTOR_MODES
     if config.tendon not in TENDONS:
         raise ValueError(f"EpisodeConfig.tendon must be one of {TENDONS}, got {config.tendon!r}")
@@ -154,6 +181,7 @@ def pack_episode_header(config: Any, muscle_set: str = "gait2392", sphere_names:
         if not (0.0 <= s1 < s2 <= config.duration):
             raise ValueError(f"sway_window {sway_window} must satisfy 0 <= t1 < t2 <= duration ({config.duration} s)")
         sway = [1.0, s1, s2]
+    pathways = [float(getattr(config, n, _PATHWAY_DEFAULTS[n])) for n in _PATHWAY_FIELDS]
     return np.array([config.duration, config.dt, config.control_period, config.tau_fb, config.tau_trans,
                      TENDONS.index(config.tendon), t1, t2, float(bool(config.stop_on_failure)),
                      MUSCLE_SETS.index(muscle_set),
@@ -162,7 +190,7 @@ def pack_episode_header(config: Any, muscle_set: str = "gait2392", sphere_names:
                      float(getattr(config, "strength", 1.0)), -1.0 if seed is None else float(seed),
                      *(float(getattr(config, n, 0.0)) for n in _NOISE_FIELDS), float(MOTOR_MODES.index(mode)),
                      float(getattr(config, "noise_cutoff_hz", 0.0)),
-                     *(float(getattr(config, n)) for n in _CHANNEL_FIELDS), *sway], dtype=float)
+                     *(float(getattr(config, n)) for n in _CHANNEL_FIELDS), *pathways, *sway], dtype=float)
 
 
 def unpack_episode_header(header: np.ndarray) -> tuple[dict[str, Any], str]:
@@ -173,7 +201,7 @@ def unpack_episode_header(header: np.ndarray) -> tuple[dict[str, Any], str]:
     """
     from stance_sim.noise import MOTOR_MODES
     h = np.asarray(header, dtype=float)
-    if h.shape not in ((EPISODE_H,), (_EPISODE_H_V1,), (EPISODE_H_SWAY,)):
+    if h.shape not in ((EPISODE_H,), (_EPISODE_H_V1,), (_EPISODE_H_V2,), (EPISODE_H_SWAY,)):
         raise ValueError(f"episode header has shape {h.shape}, expected ({EPISODE_H},) or ({EPISODE_H_SWAY},)")
     window = None if math.isnan(h[6]) else (float(h[6]), float(h[7]))
     kw = dict(duration=float(h[0]), dt=float(h[1]), control_period=float(h[2]), tau_fb=float(h[3]),
@@ -183,8 +211,10 @@ def unpack_episode_header(header: np.ndarray) -> tuple[dict[str, Any], str]:
               strength=float(h[12]), seed=None if h[13] < 0 else int(h[13]),
               **{n: float(v) for n, v in zip(_NOISE_FIELDS, h[14:17])},
               motor_noise_mode=MOTOR_MODES[int(h[17])], noise_cutoff_hz=float(h[18]))
-    if h.shape[0] >= EPISODE_H:
+    if h.shape[0] >= _EPISODE_H_V2:
         kw.update({n: float(v) for n, v in zip(_CHANNEL_FIELDS, h[19:25])})
+    if h.shape[0] >= EPISODE_H:
+        kw.update({n: float(v) for n, v in zip(_PATHWAY_FIELDS, h[25:28])})
     return kw, MUSCLE_SETS[int(h[9])]
 
 
