@@ -231,6 +231,51 @@ def test_pathways_travel_in_the_kernel_layouts(model):
     assert not np.any(off.j_stability == ref.j_stability)
 
 
+def test_pathway_candidates_run_with_their_own_command_tau(model):
+    """Candidates with pathway blocks: each one's episodes (grouped by command τ) equal its own
+    run_episodes under its own EpisodeConfig bit for bit."""
+    from stance_controller.episode import run_episodes
+    from stance_optimizer.robust_ensemble import condition_config
+    seed = RobustSeed.from_preset(_preset(model), model)
+    param = RobustParametrisation(seed, pathways=("integral", "command_filter", "force_feedback"))
+    X = np.random.default_rng(3).normal(0.0, 0.5, (4, param.n_x))
+    X[0] = 0.0
+    X[1, 27] = X[2, 27] = 0.4      # the same τ: one batch
+    X[3, 27] = -1.0                # τ = 0 like x = 0
+    conds = (Condition(1.0, 0.0, None), Condition(0.9, 0.01, None))
+    settings = RobustSettings(stages=(RobustStage(0.3, 1, 0.1, conds),), w_limit_cycle=0.0)
+    ev = robust_objective(param, _episodes(DirectBackend(nthread=1)), settings, conds, 0.3)(X)
+    cands = param.decode(X)
+    assert cands.command_tau[0] == cands.command_tau[3] == 0.0 and cands.command_tau[1] == pytest.approx(0.012)
+    for i in range(4):
+        for c, cond in enumerate(conds):
+            cfg = condition_config(cond, 0.3, seed.timing, seed.noise, param.pathway_fields(cands.command_tau[i]))
+            r = run_episodes(model, cands.spec.subset([i]), cfg, nthread=1)
+            assert ev.info["j_stability"][i, c] == r.j_stability[0] and ev.info["t_fail"][i, c] == r.t_fail[0]
+
+
+def test_robust_cli_writes_the_pathway_sections(tmp_path, model):
+    from stance_controller.preset import load_preset
+    from stance_optimizer.cli import main
+    out = tmp_path / "pw"
+    args = ["robust", "--out", str(out), "--popsize", "4", "--stages", "0.3", "--stage-generations", "1",
+            "--stage-sigmas", "0.3", "--conditions", "1.0:0", "0.9:10", "--validate-duration", "0.3",
+            "--validate-set", "ensemble", "--validate-top", "1", "--pathways", "integral", "command_filter",
+            "--preset-dir", str(out), "--nthread", "1", "--quiet", "--w-limit-cycle", "0"]
+    assert main(args) == 0
+    preset = load_preset(out / "opt_robust_robust_seed1.yaml", pair_names=list(model.pair_names))
+    cand = json.loads((out / "robust_robust_candidates.json").read_text())["candidates"][0]
+    assert set(preset.pathways) == {"integral", "command_filter"}
+    assert preset.pathway("command_filter")["tau"] == cand["values"]["command_tau"]
+    assert list(preset.pathway("integral")["gains"].values()) == cand["values"]["ki"]
+    param = RobustParametrisation(RobustSeed.from_preset(preset, model))   # no pathway search: seed values
+    conds = (Condition(1.0, 0.0, None), Condition(0.9, 0.01, None))
+    ev = robust_objective(param, _episodes(DirectBackend(nthread=1)), RobustSettings(w_limit_cycle=0.0), conds,
+                          0.3)(param.x0()[None, :])
+    assert ev.j[0] == cand["J"]
+    assert [c["t_fail"] for c in cand["cells"].values()] == ev.info["t_fail"][0].tolist()
+
+
 def _cli_args(out: pathlib.Path) -> list[str]:
     return ["robust", "--out", str(out), "--seed-preset", "default", "--popsize", "4", "--seed", "2",
             "--stages", "0.3", "0.4", "--stage-generations", "2", "1", "--stage-sigmas", "0.2", "0.1",
