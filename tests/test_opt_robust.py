@@ -277,7 +277,7 @@ def test_robust_cli_writes_the_pathway_sections(tmp_path, model):
 
 
 def _cli_args(out: pathlib.Path) -> list[str]:
-    return ["robust", "--out", str(out), "--seed-preset", "default", "--popsize", "4", "--seed", "2",
+    return ["robust", "--out", str(out), "--seed-preset", "default", "--popsize", "4", "--seed", "3",
             "--stages", "0.3", "0.4", "--stage-generations", "2", "1", "--stage-sigmas", "0.2", "0.1",
             "--conditions", "1.0:0", "0.8:20", "--validate-duration", "0.5", "--validate-set", "ensemble",
             "--validate-top", "2", "--preset-dir", str(out / "presets"), "--nthread", "1", "--quiet"]
@@ -309,13 +309,16 @@ def test_robust_cli_resumes_bit_identically_after_kill9_and_its_preset_replays(t
         main(_cli_args(killed)[:-1] + ["--conditions", "1.0:0", "0.9:10", "--resume", "--quiet"])
     a = json.loads((ref / "robust_robust_candidates.json").read_text())["candidates"]
     b = json.loads((killed / "robust_robust_candidates.json").read_text())["candidates"]
-    assert len(a) == 2 and a == b and a[0]["J"] <= a[1]["J"]
+    # the two best searched candidates and the seed, lowest validation J first
+    assert len(a) == 3 and a == b and a[0]["J"] <= a[1]["J"] <= a[2]["J"]
+    assert sorted(c["origin"] for c in a) == ["search", "search", "seed"] and a[0]["origin"] == "search"
     # the written preset loads, and x = 0 of it replays its recorded per-cell T_fail
     from stance_controller.preset import load_preset
-    path = ref / "presets" / "opt_robust_robust_seed2.yaml"
+    path = ref / "presets" / "opt_robust_robust_seed3.yaml"
     preset = load_preset(path, pair_names=list(model.pair_names))
     prov = preset.provenance
-    assert prov["seed"] == 2 and prov["J"] == a[0]["J"] and set(prov["validation"]) == {"F1.00_d0ms", "F0.80_d20ms"}
+    assert prov["seed_J"] == next(c["J"] for c in a if c["origin"] == "seed") > prov["J"]
+    assert prov["seed"] == 3 and prov["J"] == a[0]["J"] and set(prov["validation"]) == {"F1.00_d0ms", "F0.80_d20ms"}
     assert preset.gains_array().tolist() == a[0]["values"]["gains"] != _preset(model).gains_array().tolist()
     conds = tuple(Condition(c["strength"], c["extra_delay_s"], c["seed"]) for c in prov["validation"].values())
     param = RobustParametrisation(RobustSeed.from_preset(preset, model))

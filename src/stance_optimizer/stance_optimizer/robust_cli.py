@@ -196,9 +196,13 @@ def run_robust_stage(args: argparse.Namespace, run: pathlib.Path, model: Any, ba
     print(f"validation ({settings.validate_duration:g} s, {len(settings.validate_conditions)} cells): best J "
           f"{best['J']:.6g}, {best['held']} cells stood; T_fail " +
           ", ".join(f"{k} {v['t_fail']:.1f}" for k, v in best["cells"].items()))
+    if best["origin"] == "seed":
+        print("no searched candidate beat the seed preset over the validation: no preset written")
+        return best
     if not args.no_preset:
         name = args.preset_name or f"opt_robust_{args.label}_seed{args.seed}"
-        path = write_robust_preset(pathlib.Path(args.preset_dir) / f"{name}.yaml", name, preset, param, best, meta)
+        path = write_robust_preset(pathlib.Path(args.preset_dir) / f"{name}.yaml", name, preset, param, best, meta,
+                                   res.candidates)
         print(f"-> {path}")
     return best
 
@@ -218,9 +222,10 @@ def run_metadata(args: argparse.Namespace, preset_path: pathlib.Path, settings: 
 
 
 def write_robust_preset(path: pathlib.Path, name: str, seed_preset: Any, param: Any, cand: dict[str, Any],
-                        meta: dict[str, Any]) -> pathlib.Path:
+                        meta: dict[str, Any], candidates: list[dict[str, Any]] = ()) -> pathlib.Path:
     """The candidate as a preset: the seed preset with the candidate's gains, channel gains, u_ff and
-    pathway values, and its provenance (command, seed, cost, per-cell T_fail, sway measures)."""
+    pathway values, and its provenance (command, seed, cost, per-cell T_fail, sway measures;
+    ``candidates`` the validated ones, for the seed's own validation J)."""
     from stance_controller.channels import Channels
     from stance_controller.gains import GAIN_NAMES
     from stance_controller.preset import save_preset
@@ -250,6 +255,7 @@ def write_robust_preset(path: pathlib.Path, name: str, seed_preset: Any, param: 
     prov = {"design": "robust ensemble design (stance_optimizer.robust_design)", **meta,
             "J": cand["J"], "survival_cost": cand["survival_cost"], "limit_cycle_p2p_mm": cand["limit_cycle_p2p_mm"],
             "sway_term": cand["sway_term"], "stage_J": cand["stage_J"], "cells_stood": cand["held"],
+            "seed_J": next((c["J"] for c in candidates if c["origin"] == "seed"), None),
             "validation": {k: {"strength": c["strength"], "extra_delay_s": c["extra_delay_s"], "seed": c["seed"],
                                "t_fail": c["t_fail"], "fail_reason": c["fail_reason"],
                                "sway": {m: (None if not np.isfinite(x) else x) for m, x in c["sway"].items()}}

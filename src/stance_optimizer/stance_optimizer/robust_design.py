@@ -21,9 +21,10 @@ A fallen episode counts each term at its cap (falling never lowers J).
 The sway numbers are computed where the episode runs (kernels.py's sway block). Curriculum:
 ``stages`` (duration s, generations, σ0, conditions), each its own checkpointed
 :func:`stance_optimizer.cma_loop.run_cma` (``robust_<label>_stage<k>.pkl``) from the best x of
-the previous one; then the ``validate_top`` lowest-J distinct candidates of the last stage run
-the validation ensemble over ``validate_duration`` (``robust_<label>_validation.pkl``) and the
-lowest validation J wins. Resumed runs end bit-identical; ``wall_budget_s`` stops cleanly.
+the previous one; then the ``validate_top`` lowest-J distinct candidates of the last stage and
+the seed (x = 0) run the validation ensemble over ``validate_duration``
+(``robust_<label>_validation.pkl``) and the lowest validation J wins (the seed when the search
+found nothing better over the full length). Resumed runs end bit-identical; ``wall_budget_s`` stops cleanly.
 """
 from __future__ import annotations
 
@@ -255,7 +256,7 @@ def _validate(param: RobustParametrisation, make_episodes: MakeEpisodes, setting
     return ev
 
 
-def candidate_record(x: np.ndarray, stage_j: float, ev: Evaluation, k: int, conditions: Sequence[Condition],
+def candidate_record(x: np.ndarray, stage_j: float | None, ev: Evaluation, k: int, conditions: Sequence[Condition],
                      duration: float) -> dict[str, Any]:
     """A validated candidate as plain data: its x, controller values, per-cell T_fail, sway measures."""
     info = ev.info
@@ -267,7 +268,8 @@ def candidate_record(x: np.ndarray, stage_j: float, ev: Evaluation, k: int, cond
                            "sway": {n: float(v) for n, v in zip(COLUMNS, info["sway"][k, c])}}
     values = {n: np.asarray(info[n][k]).tolist() for n in ("gains", "channel_gains", "u_ff", "ki", "kf", "command_tau")
               if n in info}
-    return {"x": np.asarray(x).tolist(), "stage_J": float(stage_j), "J": float(ev.j[k]),
+    return {"x": np.asarray(x).tolist(), "origin": "seed" if stage_j is None else "search",
+            "stage_J": None if stage_j is None else float(stage_j), "J": float(ev.j[k]),
             "survival_cost": float(info["survival_cost"][k]),
             "limit_cycle_p2p_mm": float(info["limit_cycle_p2p_mm"][k]), "sway_term": float(info["sway_term"][k]),
             "held": int(info["held"][k]), "cells": cells, "duration": float(duration), "values": values}
@@ -337,13 +339,16 @@ def run_robust(param: RobustParametrisation, make_episodes: MakeEpisodes, settin
                 raise WallBudgetReached(f"wall budget {wall_budget_s:.0f} s spent after stage {k + 1}")
         picks = best_rows(results[-1], int(settings.validate_top))
         X = np.array([rec.x[i] for rec, i in picks])
+        stage_j: list[float | None] = [float(rec.j[i]) for rec, i in picks]
+        if not np.any(np.all(X == 0.0, axis=1)):  # the seed itself competes in the validation
+            X, stage_j = np.vstack([X, param.x0()[None, :]]), stage_j + [None]
         vpath = run / f"robust_{label}_validation.pkl" if run else None
         ev = _validate(param, make_episodes, settings, X, vpath, resume)
     except WallBudgetReached as exc:
         if progress:
             print(f"robust[{label}]: {exc}; continue with --resume", flush=True)
         return RobustResult(results, [], False, time.monotonic() - t_start)
-    cands = [candidate_record(X[k], float(rec.j[i]), ev, k, settings.validate_conditions, settings.validate_duration)
-             for k, (rec, i) in enumerate(picks)]
+    cands = [candidate_record(X[k], stage_j[k], ev, k, settings.validate_conditions, settings.validate_duration)
+             for k in range(X.shape[0])]
     cands.sort(key=lambda c: c["J"])
     return RobustResult(results, cands, True, time.monotonic() - t_start)
