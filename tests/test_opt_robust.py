@@ -327,6 +327,23 @@ def test_robust_cli_resumes_bit_identically_after_kill9_and_its_preset_replays(t
     assert ev.j[0] == prov["J"]
 
 
+def test_condition_sets_of_the_command_line():
+    from stance_optimizer.robust_cli import _parser, condition_sets, settings_from_args
+    args = _parser().parse_args(["--strengths", "1.0", "0.8", "--extra-delays-ms", "0", "20", "--seeds", "1",
+                                 "--conditions", "0.9:10", "--stages", "5", "30", "--stage-generations", "3",
+                                 "--stage-sigmas", "0.1", "--sensory-noise", "1e-4"])
+    sets = condition_sets(args)
+    assert [c.key for c in sets["ensemble"]] == ["F1.00_d0ms_s1", "F1.00_d20ms_s1", "F0.80_d0ms_s1",
+                                                 "F0.80_d20ms_s1", "F0.90_d10ms"]
+    st = settings_from_args(args, sets, noisy_ok=True)
+    assert [s.conditions for s in st.stages] == [sets["ensemble"]] * 2    # an ensemble given: every stage
+    assert len(st.validate_conditions) == 18 and st.validate_conditions[:9] == NINE_CELLS
+    assert {c.seed for c in st.validate_conditions[9:]} == {1}
+    plain = _parser().parse_args([])
+    st = settings_from_args(plain, condition_sets(plain), noisy_ok=False)
+    assert [len(s.conditions) for s in st.stages] == [5, 5, 9] and st.validate_conditions == NINE_CELLS
+
+
 def test_noisy_conditions_need_noise(tmp_path):
     from stance_optimizer.cli import main
     with pytest.raises(SystemExit, match="need noise"):

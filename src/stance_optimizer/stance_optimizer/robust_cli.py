@@ -121,7 +121,7 @@ def noise_profile(args: argparse.Namespace, preset: Any) -> Any:
 
 def settings_from_args(args: argparse.Namespace, sets: dict[str, tuple], noisy_ok: bool) -> Any:
     from .robust_design import RobustSettings, RobustStage
-    from .robust_ensemble import NINE_CELLS, product_conditions
+    from .robust_ensemble import Condition
     n = len(args.stages)
     gens = _per_stage(args.stage_generations, n, "--stage-generations")
     sigmas = _per_stage(args.stage_sigmas, n, "--stage-sigmas")
@@ -131,11 +131,8 @@ def settings_from_args(args: argparse.Namespace, sets: dict[str, tuple], noisy_o
         raise _fail("the 'ensemble' set is empty: give --conditions or --strengths/--extra-delays-ms/--seeds")
     vseeds = args.seeds if args.validate_seeds is None else args.validate_seeds
     validate = tuple(sets[args.validate_set])
-    if vseeds:
-        base = validate if args.validate_set != "ensemble" else NINE_CELLS
-        validate += tuple(c for c in product_conditions(sorted({b.strength for b in base}, reverse=True),
-                                                        sorted({1e3 * b.extra_delay for b in base}), vseeds)
-                          if c not in validate)
+    if vseeds and args.validate_set != "ensemble":  # the named set's cells again, with noise seeds 1 … N
+        validate += tuple(Condition(c.strength, c.extra_delay, k) for c in validate for k in range(1, vseeds + 1))
     noisy = [c for s in names for c in sets[s]] + list(validate)
     if not noisy_ok and any(c.seed is not None for c in noisy):
         raise _fail("noisy conditions (noise seeds) need noise: the seed preset has none; give --sensory-noise, "
