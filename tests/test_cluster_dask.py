@@ -94,3 +94,29 @@ def test_worker_killed_mid_generation_is_survived(client):
     # the nanny restarts the killed worker; the cluster is whole again for later generations
     client.wait_for_workers(2, timeout=60)
     assert victim not in client.run(os.getpid).values()
+
+
+def test_robust_design_on_dask_equals_direct_mode(client, tmp_path):
+    """A tiny robust design (noise-free and noisy cells, the limit-cycle term: the sway block
+    travels) on dask workers gives the direct-mode candidates bit for bit."""
+    import json
+    from stance_controller.preset import load_preset, resolve_preset
+    from stance_sim.model import load_model
+    from stance_optimizer.robust_design import RobustSettings, RobustStage, run_robust
+    from stance_optimizer.robust_ensemble import Condition, NoiseProfile
+    from stance_optimizer.robust_param import RobustParametrisation, RobustSeed
+    mdl = load_model()
+    preset = load_preset(resolve_preset("default"), pair_names=list(mdl.pair_names))
+    param = RobustParametrisation(RobustSeed.from_preset(preset, mdl, NoiseProfile(sensory_noise=1e-4)))
+    conds = (Condition(1.0, 0.0, None), Condition(0.9, 0.01, 2))
+    settings = RobustSettings(stages=(RobustStage(0.2, 1, 0.2, conds),), popsize=4, validate_duration=0.3,
+                              validate_conditions=conds, validate_top=1)
+
+    def runner(backend):
+        return lambda cfg, window=None: EpisodeEvaluator(backend, cfg, sway_window=window)
+    direct = run_robust(param, runner(DirectBackend(nthread=1)), settings, tmp_path / "d", progress=False)
+    with DaskBackend(client, nthread=1, chunk_rows=2) as backend:
+        remote = run_robust(param, runner(backend), settings, tmp_path / "r", progress=False)
+    np.testing.assert_array_equal(direct.stages[0].history[0].j, remote.stages[0].history[0].j)
+    np.testing.assert_array_equal(direct.stages[0].history[0].info["sway"], remote.stages[0].history[0].info["sway"])
+    assert json.dumps(direct.candidates) == json.dumps(remote.candidates)
