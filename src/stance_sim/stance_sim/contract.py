@@ -148,6 +148,9 @@ GAIN_GROUPS: tuple[str, ...] = (
 #: The 18 gain names (proportional before derivative, group by group): the ``gains.<name>``
 #: parameters of the neural controller and the order of (B, 18) gain arrays.
 GAIN_NAMES: tuple[str, ...] = tuple(f"{k}_{g}" for g in GAIN_GROUPS for k in ("kp", "kd"))
+#: The 9 force-feedback (kf, dimensionless) and 9 integral (ki, 1/s) group gains, GAIN_GROUPS order.
+FORCE_GAIN_NAMES: tuple[str, ...] = tuple(f"kf_{g}" for g in GAIN_GROUPS)
+INTEGRAL_GAIN_NAMES: tuple[str, ...] = tuple(f"ki_{g}" for g in GAIN_GROUPS)
 
 #: The vestibular and visual channels of the neural controller (stance_controller.channels): their
 #: names, the two signals each senses (the noise keys of a preset's channel section; units rad,

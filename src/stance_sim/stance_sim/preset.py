@@ -18,7 +18,6 @@ by its name in models/presets (:func:`resolve_preset`: ``default`` is models/pre
 """
 from __future__ import annotations
 
-import math
 import re
 import warnings
 from collections.abc import Mapping, Sequence
@@ -29,114 +28,18 @@ from typing import Any
 import numpy as np
 import yaml
 
-from stance_sim.contract import (CHANNEL_DELAYS, CHANNEL_NAMES, CHANNEL_SIGNALS, DEFAULT_PRESET, GAIN_NAMES, MODELS,
-                                 MUSCLE_SETS, PRESET_KINDS)
+from stance_sim.contract import (CHANNEL_DELAYS, CHANNEL_NAMES, CHANNEL_SIGNALS, DEFAULT_PRESET,  # noqa: F401
+                                 GAIN_NAMES, MODELS, MUSCLE_SETS, PRESET_KINDS)
+from stance_sim.controller_params import PATHWAY_SECTIONS, ControllerParams, from_sections
 from stance_sim.errors import PresetError
-from stance_sim.timing import ticks
+from stance_sim.param_checks import (JOINT_NAMES, N_PAIRS, NOISE_DEFAULTS, _mapping, _named_values,  # noqa: F401
+                                     _number, channel_defaults, validate_channel, validate_delays, validate_gains,
+                                     validate_noise, validate_posture, validate_uff)
 
-#: Joint coordinates of a posture, in ``stance_sim.model.JOINT_NAMES`` order (paper q1..q7).
-JOINT_NAMES: tuple[str, ...] = (
-    "lumbar_extension", "hip_flexion_r", "knee_angle_r", "ankle_angle_r",
-    "hip_flexion_l", "knee_angle_l", "ankle_angle_l",
-)
-N_PAIRS = 35
 KINDS = PRESET_KINDS
 TOP_KEYS = ("name", "kind", "model", "muscle_set", "delays", "posture", "u_ff", "gains", "noise", "vestibular",
-            "visual", "provenance")
-#: the optional noise section: its keys and defaults (units: fractions of L0 and V_max for the
-#: sensory channels, excitation units for the motor channel, Hz; docs in models/presets/SCHEMA.md)
-NOISE_DEFAULTS = {"seed": 0, "sensory_noise": 0.0, "sensory_velocity_noise": 0.0, "motor_noise": 0.0,
-                  "motor_noise_mode": "additive", "noise_cutoff_hz": 0.0}
+            "visual", *PATHWAY_SECTIONS, "provenance")
 _NAME_RE = re.compile(r"^[A-Za-z0-9_.\-]+$")
-
-
-def _number(value: Any, where: str) -> float:
-    """A finite float from an int/float (bools and strings are refused, with a YAML hint)."""
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        hint = ""
-        if isinstance(value, str):
-            try:
-                float(value)
-                hint = " (YAML 1.1 reads exponents without a dot, e.g. 4e-2, as text: write 4.0e-2)"
-            except ValueError:
-                pass
-        raise PresetError(f"{where}: expected a number, got {value!r}{hint}")
-    v = float(value)
-    if not math.isfinite(v):
-        raise PresetError(f"{where}: value must be finite, got {value!r}")
-    return v
-
-
-def _mapping(value: Any, where: str) -> Mapping:
-    if not isinstance(value, Mapping):
-        raise PresetError(f"{where}: expected a mapping, got {type(value).__name__}")
-    return value
-
-
-def _named_values(mapping: Any, names: Sequence[str] | None, count: int, where: str) -> dict[str, float]:
-    m = _mapping(mapping, where)
-    bad_keys = [k for k in m if not isinstance(k, str)]
-    if bad_keys:
-        raise PresetError(f"{where}: names must be strings, got {bad_keys!r}")
-    if names is not None:
-        unknown = [k for k in m if k not in names]
-        missing = [n for n in names if n not in m]
-        if unknown:
-            raise PresetError(f"{where}: unknown names {unknown}")
-        if missing:
-            raise PresetError(f"{where}: missing names {missing}")
-    if len(m) != count:
-        raise PresetError(f"{where}: expected {count} values, got {len(m)}")
-    order = list(names) if names is not None else list(m)
-    return {k: _number(m[k], f"{where}.{k}") for k in order}
-
-
-def validate_gains(mapping: Mapping[str, Any]) -> dict[str, float]:
-    """The 18 feedback gains as floats in GAIN_NAMES order; PresetError on wrong names/values."""
-    return _named_values(mapping, GAIN_NAMES, len(GAIN_NAMES), "gains")
-
-
-def validate_uff(mapping: Mapping[str, Any], pair_names: Sequence[str] | None = None) -> dict[str, float]:
-    """The 35 u_ff values (excitations in [0, 1]) as floats, in ``pair_names`` order when given.
-
-    ``pair_names`` is the model's ``StanceModel.pair_names``; without it only count and values
-    are checked.
-    """
-    if pair_names is not None and len(pair_names) != N_PAIRS:
-        raise PresetError(f"u_ff: the model gives {len(pair_names)} pair names, expected {N_PAIRS}")
-    out = _named_values(mapping, pair_names, N_PAIRS, "u_ff")
-    for k, v in out.items():
-        if not 0.0 <= v <= 1.0:
-            raise PresetError(f"u_ff.{k}: an excitation must lie in [0, 1], got {v!r}")
-    return out
-
-
-def _delay(value: Any, where: str, period: float | None) -> float:
-    """A delay in s: finite, ≥ 0 and, when ``period`` (s) is given, a multiple of it."""
-    v = _number(value, where)
-    if v < 0:
-        raise PresetError(f"{where}: a delay must be ≥ 0 s, got {v!r}")
-    if period is not None:
-        try:
-            ticks(v, period)
-        except ValueError as exc:
-            raise PresetError(f"{where}: {v!r} s is not a multiple of the control period "
-                              f"{period!r} s ({exc})") from None
-    return v
-
-
-def validate_delays(tau_fb: Any, tau_trans: Any, period: float | None = None) -> tuple[float, float]:
-    """(tau_fb, tau_trans) in s; each finite, ≥ 0 and, when ``period`` (s) is given, a multiple of it."""
-    return _delay(tau_fb, "delays.tau_fb", period), _delay(tau_trans, "delays.tau_trans", period)
-
-
-def validate_posture(mapping: Any, where: str = "posture") -> dict[str, float]:
-    """Seven joint angles in rad (JOINT_NAMES order); |q| > π is refused (degrees by mistake?)."""
-    out = _named_values(mapping, JOINT_NAMES, len(JOINT_NAMES), where)
-    for k, v in out.items():
-        if abs(v) > math.pi:
-            raise PresetError(f"{where}.{k}: {v!r} rad is outside [−π, π] (angles are in radians)")
-    return out
 
 
 @dataclass
@@ -159,6 +62,14 @@ class Preset:
     #: the vestibular and visual sections ({'delay': s, 'gains': {18 names}, 'noise': {signal: SD}},
     #: see validate_channel) of the channels the preset has; absent = zero gains
     channels: dict[str, dict[str, Any]] = field(default_factory=dict)
+    #: the force_feedback, integral and command_filter sections the preset has (PATHWAY_SECTIONS
+    #: keys, stance_sim.controller_params); absent = off
+    pathways: dict[str, dict[str, Any]] = field(default_factory=dict)
+
+    @property
+    def params(self) -> ControllerParams:
+        """The controller parameter set of this preset (validated; gains-only: u_ff None)."""
+        return from_sections(self.to_dict())
 
     def channel(self, name: str) -> dict[str, Any]:
         """The ``vestibular`` or ``visual`` section, or its defaults (zero gains) when absent."""
@@ -205,6 +116,9 @@ class Preset:
             if name in self.channels:
                 c = self.channels[name]
                 d[name] = {"delay": c["delay"], "gains": dict(c["gains"]), "noise": dict(c["noise"])}
+        for name in PATHWAY_SECTIONS:
+            if name in self.pathways:
+                d[name] = {k: dict(v) if isinstance(v, Mapping) else v for k, v in self.pathways[name].items()}
         d["provenance"] = dict(self.provenance)
         return d
 
@@ -247,79 +161,22 @@ def validate(doc: Any, pair_names: Sequence[str] | None = None, period: float | 
     extra = [k for k in delays if k not in ("tau_fb", "tau_trans")]
     if extra or "tau_fb" not in delays or "tau_trans" not in delays:
         raise PresetError(f"delays: expected exactly tau_fb and tau_trans, got {list(delays)}")
-    tau_fb, tau_trans = validate_delays(delays["tau_fb"], delays["tau_trans"], period)
     posture = _mapping(d["posture"], "posture")
     if sorted(posture) != ["initial", "objective"]:
         raise PresetError(f"posture: expected exactly initial and objective, got {list(posture)}")
     initial = validate_posture(posture["initial"], "posture.initial")
-    objective = validate_posture(posture["objective"], "posture.objective")
-    u_ff = None
-    if kind == "full":
-        u_ff = validate_uff(d["u_ff"], pair_names)
-    elif d.get("u_ff") is not None:
+    if kind != "full" and d.get("u_ff") is not None:
         raise PresetError("u_ff: a gains_only preset must not carry u_ff (use kind: full)")
-    gains = validate_gains(d["gains"])
     prov = d.get("provenance") or {}
     prov = dict(_mapping(prov, "provenance"))
     noise = validate_noise(d["noise"]) if d.get("noise") is not None else None
-    channels = {c: validate_channel(c, d[c], period) for c in CHANNEL_NAMES if d.get(c) is not None}
-    return Preset(name=name, kind=kind, model=d["model"], muscle_set=d["muscle_set"], tau_fb=tau_fb,
-                  tau_trans=tau_trans, initial_posture=initial, objective_posture=objective,
-                  u_ff=u_ff, gains=gains, provenance=prov, noise=noise, channels=channels)
-
-
-def channel_defaults(name: str) -> dict[str, Any]:
-    """A channel section with zero gains, the default delay and no noise."""
-    return {"delay": CHANNEL_DELAYS[name], "gains": {g: 0.0 for g in GAIN_NAMES},
-            "noise": {s: 0.0 for s in CHANNEL_SIGNALS[name]}}
-
-
-def validate_channel(name: str, section: Any, period: float | None = None) -> dict[str, Any]:
-    """A ``vestibular`` or ``visual`` section: ``delay`` (s, ≥ 0, default of CHANNEL_DELAYS),
-    ``gains`` (the 18 GAIN_NAMES; kp on the signal, kd on its rate; default 0) and ``noise``
-    (SD per signal of CHANNEL_SIGNALS; default 0). PresetError naming a bad field."""
-    m = _mapping(section, name)
-    unknown = [k for k in m if k not in ("delay", "gains", "noise")]
-    if unknown:
-        raise PresetError(f"{name}: unknown fields {unknown} (allowed: delay, gains, noise)")
-    out = channel_defaults(name)
-    if m.get("delay") is not None:
-        out["delay"] = _delay(m["delay"], f"{name}.delay", period)
-    if m.get("gains") is not None:
-        g = _named_values(m["gains"], GAIN_NAMES, len(GAIN_NAMES), f"{name}.gains")
-        out["gains"] = g
-    if m.get("noise") is not None:
-        n = _mapping(m["noise"], f"{name}.noise")
-        bad = [k for k in n if k not in CHANNEL_SIGNALS[name]]
-        if bad:
-            raise PresetError(f"{name}.noise: unknown signals {bad} (allowed: {list(CHANNEL_SIGNALS[name])})")
-        for k, v in n.items():
-            x = _number(v, f"{name}.noise.{k}")
-            if x < 0:
-                raise PresetError(f"{name}.noise.{k}: an SD must be ≥ 0, got {x!r}")
-            out["noise"][k] = x
-    return out
-
-
-def validate_noise(section: Any) -> dict[str, Any]:
-    """The noise section with every key of NOISE_DEFAULTS (PresetError naming a bad field)."""
-    m = _mapping(section, "noise")
-    unknown = [k for k in m if k not in NOISE_DEFAULTS]
-    if unknown:
-        raise PresetError(f"noise: unknown fields {unknown} (allowed: {list(NOISE_DEFAULTS)})")
-    out = dict(NOISE_DEFAULTS)
-    out.update(m)
-    seed = out["seed"]
-    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2 ** 63:
-        raise PresetError(f"noise.seed: an integer in [0, 2^63), got {seed!r}")
-    for k in ("sensory_noise", "sensory_velocity_noise", "motor_noise", "noise_cutoff_hz"):
-        v = _number(out[k], f"noise.{k}")
-        if v < 0:
-            raise PresetError(f"noise.{k}: must be ≥ 0, got {v!r}")
-        out[k] = v
-    if out["motor_noise_mode"] not in ("additive", "multiplicative"):
-        raise PresetError(f"noise.motor_noise_mode: 'additive' or 'multiplicative', got {out['motor_noise_mode']!r}")
-    return out
+    params = from_sections(d, pair_names, period)   # every controller value, checked once
+    channels = {c: getattr(params, c).section() for c in CHANNEL_NAMES if d.get(c) is not None}
+    pathways = {c: getattr(params, c).section() for c in PATHWAY_SECTIONS if d.get(c) is not None}
+    return Preset(name=name, kind=kind, model=d["model"], muscle_set=d["muscle_set"], tau_fb=params.tau_fb,
+                  tau_trans=params.tau_trans, initial_posture=initial, objective_posture=dict(params.objective_posture),
+                  u_ff=None if params.u_ff is None else dict(params.u_ff), gains=dict(params.gains),
+                  provenance=prov, noise=noise, channels=channels, pathways=pathways)
 
 
 def load_preset(path: str | Path, pair_names: Sequence[str] | None = None,
