@@ -23,6 +23,11 @@ waits for every topic of a tick, and answers tick k with the excitation for k + 
 τ_trans + the shortest sensory delay in use: ``stance_controller.neural.StreamingController``),
 again exactly the direct-mode episode.
 
+Pathways (off by default; docs/architecture.md): ``force_feedback.delay`` (s),
+``force_feedback.gains.<kf_group>`` (9, signed), ``integral.gains.<ki_group>`` (9, 1/s, signed),
+``integral.limit`` (> 0) and ``command_filter.tau`` (s ≥ 0). Every parameter is checked in one
+place, :class:`stance_sim.controller_params.ControllerParams` (its field names are these names).
+
 With no parameters the node runs the shipped preset (``preset: default``). Topics are relative
 (``stance_sim.contract``): in namespace ``/g1`` it reads ``/g1/stance/muscle_states`` and writes
 ``/g1/stance/excitation``. This is the contract a controller keeps to be optimised by the graph
@@ -30,7 +35,6 @@ backend (``stance_optimizer.graph_backend``, docs/own-controller.md).
 """
 from __future__ import annotations
 
-import math
 import sys
 
 import numpy as np
@@ -52,91 +56,72 @@ from stance_controller.channels import GAIN_UNITS  # noqa: E402
 
 
 class ControllerConfig:
-    """A validated, complete controller parameter set (SI units) for one model.
-
-    ``values`` maps the flat parameter names (``u_ff.<pair>``, ``gains.<name>``,
-    ``objective_posture.<joint>``, ``tau_fb``, ``tau_trans``, ``control_period``) to numbers; the
-    checks are the preset module's (PresetError/ValueError naming the field)."""
+    """The node's parameter set for one model: a :class:`stance_sim.controller_params.ControllerParams`
+    (``params``, validated once from the flat parameter names; PresetError naming the parameter)
+    and the arrays the controller core takes (SI units)."""
 
     def __init__(self, values: dict, model) -> None:
-        from stance_sim import preset as pm
+        from stance_sim.contract import CHANNEL_NAMES, FORCE_GAIN_NAMES, INTEGRAL_GAIN_NAMES
+        from stance_sim.controller_params import from_ros, per_muscle
+        from stance_sim.noise import NoiseChannel
         from stance_sim.timing import ticks
+        from stance_controller.channels import Channels
 
-        per = values["control_period"]
-        if isinstance(per, bool) or not isinstance(per, (int, float)) or not (math.isfinite(per) and per > 0):
-            raise ValueError(f"control_period: must be a positive number of seconds, got {per!r}")
-        rc.period_ns(per)
-        self.control_period = float(per)
-        self.tau_fb, self.tau_trans = pm.validate_delays(values["tau_fb"], values["tau_trans"], per)
-        u_ff = pm.validate_uff(_group(values, "u_ff."), list(model.pair_names))
-        self.u_ff_pairs = np.array([u_ff[p] for p in model.pair_names])
-        g = pm.validate_gains(_group(values, "gains."))
-        self.gains = np.array([g[n] for n in gains_mod.GAIN_NAMES])
-        post = pm.validate_posture(_group(values, "objective_posture."), "objective_posture")
-        self.objective_posture = np.array([post[j] for j in pm.JOINT_NAMES])
-        self.n_delay = ticks(self.tau_fb, per) + ticks(self.tau_trans, per)
-        from stance_sim.noise import NoiseChannel, check_seed
-
-        cut = values.get("noise_cutoff_hz", 0.0)
-        try:   # sensory noise: SD of L as a fraction of L0, of L̇ as a fraction of V_max
-            self.sensory_noise = (NoiseChannel(float(values.get("sensory_noise", 0.0)), float(cut)),
-                                  NoiseChannel(float(values.get("sensory_velocity_noise", 0.0)), float(cut)))
-        except ValueError as exc:
-            raise ValueError(f"sensory_noise / sensory_velocity_noise / noise_cutoff_hz: {exc}") from None
-        try:
-            self.noise_seed = check_seed(values.get("noise_seed", 0))
-        except ValueError as exc:
-            raise ValueError(f"noise_seed: {exc}") from None
-        from stance_controller.channels import SIGNALS, Channels
-
-        sections = {}
-        for name in ("vestibular", "visual"):
-            sec = {"delay": values.get(f"{name}.delay", pm.CHANNEL_DELAYS[name]),
-                   "gains": {g: values.get(f"{name}.gains.{g}", 0.0) for g in gains_mod.GAIN_NAMES},
-                   "noise": {sig: values.get(f"{name}.noise.{sig}", 0.0) for sig in SIGNALS[name]}}
-            sections[name] = pm.validate_channel(name, sec, per)
-        self.channels = Channels.from_sections(sections)
-        self.noise_cutoff_hz = float(cut)
-
-
-def _group(values: dict, prefix: str) -> dict:
-    return {k[len(prefix):]: v for k, v in values.items() if k.startswith(prefix)}
+        p = self.params = from_ros(values, list(model.pair_names))
+        self.control_period, self.tau_fb, self.tau_trans = p.control_period, p.tau_fb, p.tau_trans
+        self.u_ff_pairs = p.u_ff_array(list(model.pair_names))
+        self.gains = p.gains_array()
+        self.objective_posture = p.posture_array()
+        self.n_delay = ticks(self.tau_fb, self.control_period) + ticks(self.tau_trans, self.control_period)
+        # sensory noise: SD of L as a fraction of L0, of L̇ as a fraction of V_max
+        self.noise_cutoff_hz = p.noise_cutoff_hz
+        self.sensory_noise = (NoiseChannel(p.sensory_noise, p.noise_cutoff_hz),
+                              NoiseChannel(p.sensory_velocity_noise, p.noise_cutoff_hz))
+        self.noise_seed = p.noise_seed
+        self.channels = Channels.from_sections({c: getattr(p, c).section() for c in CHANNEL_NAMES})
+        # the optional pathways (docs/architecture.md): (M,) per-muscle gains of their group
+        self.force_delay = p.force_feedback.delay
+        self.force_gains = per_muscle([p.force_feedback.gains[n] for n in FORCE_GAIN_NAMES], model.groups)
+        self.integral_gains = per_muscle([p.integral.gains[n] for n in INTEGRAL_GAIN_NAMES], model.groups)
+        self.integral_limit = p.integral.limit
+        self.command_tau = p.command_filter.tau
 
 
 def preset_parameter_values(path: str, model, period: float | None = None) -> dict:
-    """The controller parameters (flat names → values) a preset file defines (validated by
-    ``stance_sim.preset``; ``path`` may name a shipped preset, e.g. ``default``; a gains-only
-    preset is refused: it has no u_ff)."""
+    """The controller parameters (flat names → values, ``stance_sim.controller_params.to_ros``) a
+    preset file defines (``path`` may name a shipped preset, e.g. ``default``; a gains-only preset is
+    refused: it has no u_ff). Absent optional sections give their defaults (no noise, zero gains)."""
+    from stance_sim.controller_params import to_ros
     from stance_sim.errors import PresetError
-    from stance_sim.preset import JOINT_NAMES, load_preset, resolve_preset
+    from stance_sim.preset import load_preset, resolve_preset
 
     p = load_preset(resolve_preset(path), pair_names=list(model.pair_names), period=period)
     if not p.complete:
         raise PresetError(f"preset {path}: kind {p.kind!r} has no u_ff and cannot drive the controller")
-    out = {f"u_ff.{k}": float(v) for k, v in p.u_ff.items()}
-    out.update({f"gains.{k}": float(v) for k, v in p.gains.items()})
-    out.update({f"objective_posture.{j}": float(v)
-                for j, v in zip(JOINT_NAMES, p.posture_array("objective"))})
-    out["tau_fb"], out["tau_trans"] = float(p.tau_fb), float(p.tau_trans)
-    n = p.noise or {}
-    for k in ("sensory_noise", "sensory_velocity_noise", "noise_cutoff_hz"):
-        out[k] = float(n.get(k, 0.0))   # a preset without a noise section means no noise
-    out["noise_seed"] = int(n.get("seed", 0))
-    out.update(channel_parameter_values(p))
-    return out
+    return to_ros(p.params)
 
 
-def channel_parameter_values(preset=None) -> dict:
-    """The ``vestibular.*`` / ``visual.*`` parameters of a preset (absent sections, or no preset:
-    zero gains, the default delays, no noise)."""
-    from stance_sim.preset import channel_defaults
-    out = {}
-    for name in ("vestibular", "visual"):
-        c = channel_defaults(name) if preset is None else preset.channel(name)
-        out[f"{name}.delay"] = float(c["delay"])
-        out.update({f"{name}.gains.{g}": float(v) for g, v in c["gains"].items()})
-        out.update({f"{name}.noise.{sig}": float(v) for sig, v in c["noise"].items()})
-    return out
+#: units of the scalar parameters (the rest: rad for objective_posture.*, 1 for u_ff.* and gains.*)
+_UNITS = {"control_period": "s", "tau_fb": "s", "tau_trans": "s", "noise_cutoff_hz": "Hz",
+          "sensory_noise": "fraction of L0", "sensory_velocity_noise": "fraction of V_max",
+          "vestibular.delay": "s", "visual.delay": "s", "vestibular.noise.pitch": "rad",
+          "vestibular.noise.pitch_rate": "rad/s", "visual.noise.head_position": "m",
+          "visual.noise.head_velocity": "m/s", "force_feedback.delay": "s",
+          "integral.limit": "activation units", "command_filter.tau": "s"}
+
+
+def _unit(name: str) -> str:
+    """The unit of a controller parameter (for its description)."""
+    if name in _UNITS:
+        return _UNITS[name]
+    if name.startswith("objective_posture."):
+        return "rad"
+    if name.startswith("integral.gains."):
+        return "1/s"
+    channel, _, rest = name.partition(".gains.")
+    if rest and channel in GAIN_UNITS:   # vestibular.gains.kp_… / visual.gains.kd_…
+        return GAIN_UNITS[channel][0 if rest.startswith("kp") else 1]
+    return "1"
 
 
 class ControllerNode(Node):
@@ -150,7 +135,7 @@ class ControllerNode(Node):
         # (bench/RESULTS.md, "Live graph"); with use_sim_time true its log times are sim time.
         super().__init__(node_name, context=context, parameter_overrides=overrides,
                          cli_args=cli_args)
-        from stance_sim.model import JOINT_NAMES, load_model
+        from stance_sim.model import load_model
 
         d = self.declare_parameter
         d("model", "", ParameterDescriptor(description="model card path ('' = default)", read_only=True))
@@ -166,27 +151,15 @@ class ControllerNode(Node):
             description="preset YAML path or shipped preset name ('default'); setting it loads all "
                         "its values; '' = zeros"))
         preset = self.get_parameter("preset").value
-        base = {"control_period": 0.001, "tau_fb": 0.04, "tau_trans": 0.04, "sensory_noise": 0.0,
-                "sensory_velocity_noise": 0.0, "noise_cutoff_hz": 0.0}
-        base.update({f"u_ff.{p}": 0.0 for p in self.model.pair_names})
-        base.update({f"gains.{g}": 0.0 for g in gains_mod.GAIN_NAMES})
-        base.update({f"objective_posture.{j}": 0.0 for j in JOINT_NAMES})
-        base.update(channel_parameter_values())
-        seed0 = 0
+        from stance_sim.controller_params import ros_names, to_ros, zero_params
+
+        self._ros_names = ros_names(list(self.model.pair_names))
+        base = to_ros(zero_params(list(self.model.pair_names)))
         if preset:
             base.update(preset_parameter_values(preset, self.model))
-            seed0 = int(base.pop("noise_seed"))
-        units = {"control_period": "s", "tau_fb": "s", "tau_trans": "s", "noise_cutoff_hz": "Hz",
-                 "sensory_noise": "fraction of L0", "sensory_velocity_noise": "fraction of V_max",
-                 "vestibular.delay": "s", "visual.delay": "s", "vestibular.noise.pitch": "rad",
-                 "vestibular.noise.pitch_rate": "rad/s", "visual.noise.head_position": "m",
-                 "visual.noise.head_velocity": "m/s"}
+        seed0 = int(base.pop("noise_seed"))
         for name, value in base.items():
-            unit = units.get(name, "rad" if name.startswith("objective_posture.") else "1")
-            channel, _, rest = name.partition(".gains.")
-            if rest:   # vestibular.gains.kp_… / visual.gains.kd_…
-                unit = GAIN_UNITS[channel][0 if rest.startswith("kp") else 1]
-            d(name, float(value), ParameterDescriptor(description=f"{name} [{unit}]"))
+            d(name, float(value), ParameterDescriptor(description=f"{name} [{_unit(name)}]"))
         d("noise_seed", seed0, ParameterDescriptor(description="seed of the sensory noise, keyed on (seed, tick, muscle)"))
         self.config = ControllerConfig(self._values({}), self.model)  # raises naming the field
         self._pending = self.config
@@ -228,9 +201,8 @@ class ControllerNode(Node):
 
     # ------------------------------------------------------------------ parameters
     def _values(self, changes: dict) -> dict:
-        names = [n for n in self._parameters if n not in ("use_sim_time", "preset", "model",
-                                                          "muscle_set")]
-        return {n: changes[n] if n in changes else self.get_parameter(n).value for n in names}
+        """The controller parameters (ControllerParams names) with ``changes`` applied."""
+        return {n: changes[n] if n in changes else self.get_parameter(n).value for n in self._ros_names}
 
     def _expand_preset(self, params: list[Parameter]) -> list[Parameter]:
         """Setting ``preset`` sets every parameter it defines in the same atomic update."""

@@ -91,6 +91,12 @@ class EpisodeConfig:
     vestibular_rate_noise: float = 0.0
     visual_noise: float = 0.0
     visual_velocity_noise: float = 0.0
+    #: sensory delay of the force-feedback pathway (s), then tau_trans
+    force_delay: float = 0.04
+    #: bound on the integral term |I| (activation units)
+    integral_limit: float = 0.2
+    #: time constant of the first-order low-pass on the computed excitation (s; 0 = none)
+    command_tau: float = 0.0
 
     def __post_init__(self) -> None:
         if self.seed is not None and (isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer))):
@@ -176,6 +182,10 @@ class EpisodeSpec:
     #: (B,36) vestibular then visual group gains (GAIN_NAMES order each; stance_controller.channels)
     #: or None: proprioception only
     channel_gains: np.ndarray | None = None
+    #: (B,70) per-muscle force-feedback gains kf (dimensionless) or None: no force feedback
+    force_gains: np.ndarray | None = None
+    #: (B,70) per-muscle integral gains ki (1/s) or None: no integral term
+    integral_gains: np.ndarray | None = None
 
     @property
     def n(self) -> int:

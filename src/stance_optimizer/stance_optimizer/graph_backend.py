@@ -389,14 +389,35 @@ class GraphEpisodes:
 # --- episode rows (stance_optimizer.kernels layout) ↔ neural-controller jobs ----------------------
 
 
+#: the controller parameters every graph job sets (the contract of docs/own-controller.md); the
+#: others (noise, channels, pathways) are set only when they differ from their defaults
+CORE_PREFIXES = ("u_ff.", "gains.", "objective_posture.", "tau_fb", "tau_trans", "control_period")
+
+
+def to_graph_job(params, plant: dict[str, Any]) -> Job:
+    """The Job of one ``ControllerParams`` (its 18 group gains and 35 pair values as they are, by
+    ``stance_sim.controller_params.to_ros`` names) with the plant parameters ``plant``."""
+    from stance_sim.controller_params import to_ros, zero_params
+
+    defaults = to_ros(zero_params(list(params.require_u_ff())))
+    ctrl = {k: v for k, v in to_ros(params).items() if k.startswith(CORE_PREFIXES) or v != defaults[k]}
+    return Job(dict(plant), ctrl)
+
+
+def from_graph_job(job: Job, pair_names: Sequence[str] | None = None):
+    """(ControllerParams, plant parameters) of a Job (inverse of :func:`to_graph_job`)."""
+    from stance_sim.controller_params import from_ros
+
+    return from_ros(job.controller, pair_names), dict(job.plant)
+
+
 def neural_jobs(header: np.ndarray, rows: np.ndarray, model) -> list[Job]:
     """Jobs for the neural controller from packed episode rows and header (kernels.py layout);
     ValueError naming what the graph cannot express (custom failure spheres, per-muscle values that
     are not per pair / per gain group)."""
-    from stance_controller.gains import GAIN_NAMES, group_indices
-    from stance_sim.model import JOINT_NAMES
+    from stance_sim.errors import PresetError
 
-    from .kernels import unpack_episode_header, unpack_episode_rows
+    from .kernels import from_kernel_row, unpack_episode_header, unpack_episode_rows
 
     kw, muscle_set = unpack_episode_header(header)
     if muscle_set != model.muscle_set:
@@ -413,9 +434,6 @@ def neural_jobs(header: np.ndarray, rows: np.ndarray, model) -> list[Job]:
     if "channel_gains" in f and np.any(f["channel_gains"] != 0):
         raise ValueError("graph backend: vestibular/visual channel gains are not set on the graphs by this backend; "
                          "run them in direct mode or on the episode workers")
-    pair_first = np.array([int(np.flatnonzero(model.pair_index == p)[0]) for p in range(len(model.pair_names))])
-    gi = group_indices(model.groups)
-    group_first = np.array([int(np.flatnonzero(gi == g)[0]) for g in range(len(GAIN_NAMES) // 2)])
     plant_common = {"preset": "", "autostart": False, "duration": kw["duration"],
                     "timestep": kw["dt"], "control_period": kw["control_period"],
                     "tendon": kw["tendon"], "stop_on_failure": kw["stop_on_failure"],
@@ -423,20 +441,13 @@ def neural_jobs(header: np.ndarray, rows: np.ndarray, model) -> list[Job]:
                     "activation_window": list(kw["activation_window"] or (0.0, 0.0))}
     jobs = []
     for b in range(rows.shape[0]):
-        u_pairs = f["u_ff"][b, pair_first]
-        gains = np.empty(len(GAIN_NAMES))
-        gains[0::2], gains[1::2] = f["kp"][b, group_first], f["kd"][b, group_first]
-        if not (np.array_equal(u_pairs[model.pair_index], f["u_ff"][b])
-                and np.array_equal(gains[0::2][gi], f["kp"][b]) and np.array_equal(gains[1::2][gi], f["kd"][b])):
-            raise ValueError(f"graph backend: row {b}: u_ff must be equal within each left/right pair "
-                             f"and kp, kd within each gain group (the controller's parameters)")
-        ctrl = {f"u_ff.{p}": float(v) for p, v in zip(model.pair_names, u_pairs)}
-        ctrl.update({f"gains.{n}": float(v) for n, v in zip(GAIN_NAMES, gains)})
-        ctrl.update({f"objective_posture.{j}": float(v) for j, v in zip(JOINT_NAMES, f["objective_posture"][b])})
-        ctrl.update(tau_fb=kw["tau_fb"], tau_trans=kw["tau_trans"], control_period=kw["control_period"])
-        plant = dict(plant_common, initial_posture=f["initial_posture"][b].tolist(),
-                     initial_activation=f["initial_activation"][b].tolist())
-        jobs.append(Job(plant, ctrl))
+        try:
+            params, initial_posture, initial_activation = from_kernel_row(rows[b], header, model)
+        except (ValueError, PresetError) as exc:
+            raise ValueError(f"graph backend: row {b}: {exc}") from None
+        plant = dict(plant_common, initial_posture=initial_posture.tolist(),
+                     initial_activation=initial_activation.tolist())
+        jobs.append(to_graph_job(params, plant))
     return jobs
 
 

@@ -13,8 +13,11 @@ Episode row layout (P = 294, all SI, joint order ``stance_sim.model.JOINT_NAMES`
     [154:224] kp                          [224:294] kd
     [294:330] (optional, P = 330) vestibular then visual channel group gains (18 each, GAIN_NAMES
               order; stance_controller.channels)
+    [330:400] (optional, P = 470, with [294:330] present) force-feedback gains kf per muscle
+    [400:470] integral gains ki per muscle (1/s); a P = 294 or 330 row reads as no such pathway
 
-Episode header layout (H = 25; a 19-value header of earlier releases reads as default channels): duration s, dt s, control_period s, tau_fb s, tau_trans s,
+Episode header layout (H = 28; a 19- or 25-value header of earlier releases reads as default channels
+and pathways): duration s, dt s, control_period s, tau_fb s, tau_trans s,
 tendon (0 = compliant, 1 = rigid), window t1 s (nan = none), window t2 s, stop_on_failure (0/1),
 model muscle set (0 = gait2392, 1 = toy), failure spheres (−1 = the plant's default heel and toe
 spheres; otherwise a bit mask over the model's sphere order, 0 = none: only the CoM event),
@@ -22,14 +25,18 @@ limit forces (−1 = the model card's enabled ones, 0 = none, 1 = all of the car
 [12:19] strength (factor on every F0), noise seed (−1 = None), sensory_noise (× L0),
 sensory_velocity_noise (× V_max), motor_noise, motor_noise_mode (0 = additive,
 1 = multiplicative), noise_cutoff_hz; [19:25] vestibular_delay s, visual_delay s,
-vestibular_noise rad, vestibular_rate_noise rad/s, visual_noise m, visual_velocity_noise m/s.
+vestibular_noise rad, vestibular_rate_noise rad/s, visual_noise m, visual_velocity_noise m/s;
+[25:28] force_delay s, integral_limit (activation units), command_tau s.
 Pushes and ground shifts are not transported.
 
 Episode result layout (R = 81): t_fail s, failed (0/1), j_fail, j_stability rad·s,
 mean_activation (70; nan without a window), final_posture (7, rad). The failure reasons
 (strings, '' while standing) travel beside the array (see :mod:`stance_optimizer.ros_wire`).
 
-A kernel returns either the result array or ``(array, per-row strings)``.
+A kernel returns either the result array or ``(array, per-row strings)``. One controller
+parameter set (``stance_sim.controller_params.ControllerParams``) becomes a row with
+:func:`to_kernel_row` and its header fields with :func:`to_kernel_header`; :func:`from_kernel_row`
+reads it back (u_ff equal within each pair, gains within each group, or ValueError).
 """
 from __future__ import annotations
 
@@ -46,19 +53,25 @@ EPISODE_P = 2 * N_JOINTS + 4 * N_MUSCLES
 #: row width with the 36 vestibular/visual channel gains appended
 N_CHANNEL_GAINS = 36
 EPISODE_P_CHANNELS = EPISODE_P + N_CHANNEL_GAINS
-EPISODE_H = 25
+#: row width with the per-muscle force-feedback and integral gains appended (after the channel gains)
+EPISODE_P_PATHWAYS = EPISODE_P_CHANNELS + 2 * N_MUSCLES
+EPISODE_H = 28
 _EPISODE_H_V1 = 19
+_EPISODE_H_V2 = 25
 #: EpisodeConfig fields carried in header[12:19] as plain floats (seed and mode are coded)
 _NOISE_FIELDS = ("sensory_noise", "sensory_velocity_noise", "motor_noise")
 #: EpisodeConfig fields of the channels, header[19:25]
 _CHANNEL_FIELDS = ("vestibular_delay", "visual_delay", "vestibular_noise", "vestibular_rate_noise", "visual_noise",
                    "visual_velocity_noise")
+#: EpisodeConfig fields of the pathways, header[25:28]
+_PATHWAY_FIELDS = ("force_delay", "integral_limit", "command_tau")
 EPISODE_R = 4 + N_MUSCLES + N_JOINTS
 from stance_sim.contract import MUSCLE_SETS, TENDONS  # noqa: E402  (header codes = their positions)
 
 
 def pack_episode_rows(spec: Any) -> np.ndarray:
-    """Pack an ``EpisodeSpec`` (B rows) into a (B, 294) float array ((B, 330) with channel gains)."""
+    """Pack an ``EpisodeSpec`` (B rows) into a (B, 294) float array ((B, 330) with channel gains,
+    (B, 470) with force-feedback or integral gains: absent parts of these are zeros)."""
     parts = [np.atleast_2d(np.asarray(getattr(spec, name), dtype=float)) for name in
              ("initial_posture", "objective_posture", "initial_activation", "u_ff", "kp", "kd")]
     widths = (N_JOINTS, N_JOINTS, N_MUSCLES, N_MUSCLES, N_MUSCLES, N_MUSCLES)
@@ -73,21 +86,33 @@ def pack_episode_rows(spec: Any) -> np.ndarray:
         if cg.shape != (b, N_CHANNEL_GAINS):
             raise ValueError(f"EpisodeSpec.channel_gains has shape {cg.shape}, expected ({b}, {N_CHANNEL_GAINS})")
         parts.append(cg)
+    pathways = [getattr(spec, n, None) for n in ("force_gains", "integral_gains")]
+    if any(a is not None for a in pathways):
+        if cg is None:
+            parts.append(np.zeros((b, N_CHANNEL_GAINS)))
+        for name, a in zip(("force_gains", "integral_gains"), pathways):
+            a = np.zeros((b, N_MUSCLES)) if a is None else np.atleast_2d(np.asarray(a, dtype=float))
+            if a.shape != (b, N_MUSCLES):
+                raise ValueError(f"EpisodeSpec.{name} has shape {a.shape}, expected ({b}, {N_MUSCLES})")
+            parts.append(a)
     return np.concatenate(parts, axis=1)
 
 
 def unpack_episode_rows(rows: np.ndarray) -> dict[str, np.ndarray]:
     """Inverse of :func:`pack_episode_rows`: the EpisodeSpec fields as (B, ·) arrays."""
     rows = np.atleast_2d(np.asarray(rows, dtype=float))
-    if rows.shape[1] not in (EPISODE_P, EPISODE_P_CHANNELS):
+    if rows.shape[1] not in (EPISODE_P, EPISODE_P_CHANNELS, EPISODE_P_PATHWAYS):
         raise ValueError(f"episode rows have {rows.shape[1]} columns, expected {EPISODE_P} "
-                         f"(or {EPISODE_P_CHANNELS} with channel gains)")
+                         f"(or {EPISODE_P_CHANNELS} with channel gains, {EPISODE_P_PATHWAYS} with pathway gains)")
     j, m = N_JOINTS, N_MUSCLES
     o = [0, j, 2 * j, 2 * j + m, 2 * j + 2 * m, 2 * j + 3 * m, 2 * j + 4 * m]
     names = ("initial_posture", "objective_posture", "initial_activation", "u_ff", "kp", "kd")
     out = {n: rows[:, o[i]:o[i + 1]].copy() for i, n in enumerate(names)}
-    if rows.shape[1] == EPISODE_P_CHANNELS:
-        out["channel_gains"] = rows[:, EPISODE_P:].copy()
+    if rows.shape[1] >= EPISODE_P_CHANNELS:
+        out["channel_gains"] = rows[:, EPISODE_P:EPISODE_P_CHANNELS].copy()
+    if rows.shape[1] == EPISODE_P_PATHWAYS:
+        out["force_gains"] = rows[:, EPISODE_P_CHANNELS:EPISODE_P_CHANNELS + m].copy()
+        out["integral_gains"] = rows[:, EPISODE_P_CHANNELS + m:].copy()
     return out
 
 
@@ -119,7 +144,7 @@ def mask_spheres(code: float, sphere_names: Any) -> tuple[str, ...] | None:
 
 
 def pack_episode_header(config: Any, muscle_set: str = "gait2392", sphere_names: Any = None) -> np.ndarray:
-    """Pack an ``EpisodeConfig`` (plus the model's muscle set) into the (19,) header."""
+    """Pack an ``EpisodeConfig`` (plus the model's muscle set) into the (28,) header."""
     from stance_sim.noise import MOTOR_MODES
     if config.tendon not in TENDONS:
         raise ValueError(f"EpisodeConfig.tendon must be one of {TENDONS}, got {config.tendon!r}")
@@ -144,7 +169,8 @@ def pack_episode_header(config: Any, muscle_set: str = "gait2392", sphere_names:
                      float(getattr(config, "strength", 1.0)), -1.0 if seed is None else float(seed),
                      *(float(getattr(config, n, 0.0)) for n in _NOISE_FIELDS), float(MOTOR_MODES.index(mode)),
                      float(getattr(config, "noise_cutoff_hz", 0.0)),
-                     *(float(getattr(config, n)) for n in _CHANNEL_FIELDS)], dtype=float)
+                     *(float(getattr(config, n)) for n in _CHANNEL_FIELDS),
+                     *(float(getattr(config, n)) for n in _PATHWAY_FIELDS)], dtype=float)
 
 
 def unpack_episode_header(header: np.ndarray) -> tuple[dict[str, Any], str]:
@@ -155,7 +181,7 @@ def unpack_episode_header(header: np.ndarray) -> tuple[dict[str, Any], str]:
     """
     from stance_sim.noise import MOTOR_MODES
     h = np.asarray(header, dtype=float)
-    if h.shape not in ((EPISODE_H,), (_EPISODE_H_V1,)):
+    if h.shape not in ((EPISODE_H,), (_EPISODE_H_V2,), (_EPISODE_H_V1,)):
         raise ValueError(f"episode header has shape {h.shape}, expected ({EPISODE_H},)")
     window = None if math.isnan(h[6]) else (float(h[6]), float(h[7]))
     kw = dict(duration=float(h[0]), dt=float(h[1]), control_period=float(h[2]), tau_fb=float(h[3]),
@@ -165,8 +191,10 @@ def unpack_episode_header(header: np.ndarray) -> tuple[dict[str, Any], str]:
               strength=float(h[12]), seed=None if h[13] < 0 else int(h[13]),
               **{n: float(v) for n, v in zip(_NOISE_FIELDS, h[14:17])},
               motor_noise_mode=MOTOR_MODES[int(h[17])], noise_cutoff_hz=float(h[18]))
-    if h.shape[0] == EPISODE_H:
+    if h.shape[0] >= _EPISODE_H_V2:
         kw.update({n: float(v) for n, v in zip(_CHANNEL_FIELDS, h[19:25])})
+    if h.shape[0] == EPISODE_H:
+        kw.update({n: float(v) for n, v in zip(_PATHWAY_FIELDS, h[25:28])})
     return kw, MUSCLE_SETS[int(h[9])]
 
 
@@ -205,6 +233,82 @@ def unpack_episode_results(res: np.ndarray, reasons: list[str] | None = None) ->
         raise ValueError(f"{len(reasons)} failure reasons for {res.shape[0]} result rows")
     return EpisodeRows(res[:, 0].copy(), list(reasons), res[:, 2].copy(), res[:, 3].copy(),
                        res[:, 4:4 + N_MUSCLES].copy(), res[:, 4 + N_MUSCLES:].copy())
+
+
+def to_kernel_row(params: Any, model: Any, initial_posture: Any, initial_activation: Any = None) -> np.ndarray:
+    """The (P,) episode row of one ``ControllerParams`` on ``model``: its u_ff, kp, kd expanded per
+    muscle, the initial posture (7,) rad and activation (M,) (default: u_ff per muscle, as a preset
+    starts); channel and pathway columns only when they are active (P = 294, 330 or 470)."""
+    from stance_sim.controller_params import to_episode
+
+    spec, _ = to_episode(params, model)
+    act = spec["u_ff"] if initial_activation is None else initial_activation
+    fields = {k: None if v is None else np.asarray(v, dtype=float)[None] for k, v in spec.items()}
+    row = dataclasses.make_dataclass("Row", list(fields) + ["initial_posture", "initial_activation"])(
+        **fields, initial_posture=np.asarray(initial_posture, dtype=float)[None],
+        initial_activation=np.asarray(act, dtype=float)[None])
+    return pack_episode_rows(row)[0]
+
+
+def to_kernel_header(params: Any, muscle_set: str = "gait2392", sphere_names: Any = None, **episode: Any) -> np.ndarray:
+    """The (28,) header of an episode of ``params``: its EpisodeConfig controller fields plus
+    ``episode`` (the other EpisodeConfig fields: duration, dt, tendon, …)."""
+    from stance_controller.episode import EpisodeConfig
+    from stance_sim.controller_params import episode_config_fields
+
+    return pack_episode_header(EpisodeConfig(**episode_config_fields(params), **episode), muscle_set, sphere_names)
+
+
+def _collapse(values: np.ndarray, index: np.ndarray, n: int, what: str) -> np.ndarray:
+    """(n,) the value of each group from (M,) per-muscle values and each muscle's group index;
+    ValueError naming ``what`` unless every muscle of a group has the same value."""
+    first = np.array([int(np.flatnonzero(index == g)[0]) for g in range(n)])
+    out = values[first]
+    if not np.array_equal(out[index], values):
+        raise ValueError(what)
+    return out
+
+
+def from_kernel_row(row: np.ndarray, header: np.ndarray, model: Any) -> tuple[Any, np.ndarray, np.ndarray]:
+    """(ControllerParams, initial posture (7,) rad, initial activation (M,)) of one episode row and
+    its header; ValueError when u_ff differs within a left/right pair or a gain within its group
+    (the controller's parameters are per pair and per group)."""
+    from stance_controller.episode import EpisodeConfig
+    from stance_sim.contract import CHANNEL_SIGNALS, FORCE_GAIN_NAMES, GAIN_GROUPS, GAIN_NAMES, INTEGRAL_GAIN_NAMES
+    from stance_sim.controller_params import (ChannelParams, CommandFilterParams, ControllerParams,
+                                              ForceFeedbackParams, IntegralParams)
+    from stance_sim.param_checks import JOINT_NAMES
+
+    f = {k: v[0] for k, v in unpack_episode_rows(np.asarray(row, dtype=float)[None]).items()}
+    kw, _ = unpack_episode_header(header)
+    kw.pop("failure_spheres_code")
+    cfg = EpisodeConfig(**kw)
+    gi = np.array([GAIN_GROUPS.index(g) for g in model.groups])
+    n_groups = len(GAIN_GROUPS)
+    pairs = _collapse(f["u_ff"], np.asarray(model.pair_index), len(model.pair_names),
+                      "u_ff must be equal within each left/right pair and kp, kd within each gain group "
+                      "(the controller's parameters)")
+    gains = np.empty(len(GAIN_NAMES))
+    for j, name in ((0, "kp"), (1, "kd")):
+        gains[j::2] = _collapse(f[name], gi, n_groups, f"{name} must be equal within each gain group")
+    cg = f.get("channel_gains", np.zeros(N_CHANNEL_GAINS))
+    kf, ki = (_collapse(f[n], gi, n_groups, f"{n} must be equal within each gain group") if n in f
+              else np.zeros(n_groups) for n in ("force_gains", "integral_gains"))
+    noise = {"vestibular": (cfg.vestibular_noise, cfg.vestibular_rate_noise),
+             "visual": (cfg.visual_noise, cfg.visual_velocity_noise)}
+    channels = {name: ChannelParams(name, delay=d, gains=dict(zip(GAIN_NAMES, cg[18 * i:18 * (i + 1)])),
+                                    noise=dict(zip(CHANNEL_SIGNALS[name], noise[name])))
+                for i, (name, d) in enumerate((("vestibular", cfg.vestibular_delay), ("visual", cfg.visual_delay)))}
+    params = ControllerParams(
+        u_ff=dict(zip(model.pair_names, pairs)), gains=dict(zip(GAIN_NAMES, gains)),
+        objective_posture=dict(zip(JOINT_NAMES, f["objective_posture"])), tau_fb=cfg.tau_fb,
+        tau_trans=cfg.tau_trans, control_period=cfg.control_period, sensory_noise=cfg.sensory_noise,
+        sensory_velocity_noise=cfg.sensory_velocity_noise, noise_cutoff_hz=cfg.noise_cutoff_hz,
+        noise_seed=0 if cfg.seed is None else cfg.seed, **channels,
+        force_feedback=ForceFeedbackParams(cfg.force_delay, dict(zip(FORCE_GAIN_NAMES, kf))),
+        integral=IntegralParams(dict(zip(INTEGRAL_GAIN_NAMES, ki)), cfg.integral_limit),
+        command_filter=CommandFilterParams(cfg.command_tau))
+    return params, f["initial_posture"], f["initial_activation"]
 
 
 class EpisodeKernel:

@@ -398,18 +398,23 @@ def to_episode(params: ControllerParams, model: Any) -> tuple[dict[str, Any], di
             "force_gains": per_muscle([ff.gains[n] for n in FORCE_GAIN_NAMES], model.groups) if ff.active else None,
             "integral_gains": (per_muscle([it.gains[n] for n in INTEGRAL_GAIN_NAMES], model.groups)
                                if it.active else None)}
+    return spec, episode_config_fields(params)
+
+
+def episode_config_fields(params: ControllerParams) -> dict[str, Any]:
+    """The controller's EpisodeConfig fields (delays s, noise, channel delays and noise, pathways)."""
+    ff, it = params.force_feedback, params.integral
     v, s = params.vestibular, params.visual
-    config = {"control_period": params.control_period, "tau_fb": params.tau_fb, "tau_trans": params.tau_trans,
+    return {"control_period": params.control_period, "tau_fb": params.tau_fb, "tau_trans": params.tau_trans,
               "seed": params.noise_seed, "sensory_noise": params.sensory_noise,
               "sensory_velocity_noise": params.sensory_velocity_noise, "noise_cutoff_hz": params.noise_cutoff_hz,
               "vestibular_delay": v.delay, "visual_delay": s.delay, "vestibular_noise": v.noise["pitch"],
               "vestibular_rate_noise": v.noise["pitch_rate"], "visual_noise": s.noise["head_position"],
               "visual_velocity_noise": s.noise["head_velocity"], "force_delay": ff.delay,
               "integral_limit": it.limit, "command_tau": params.command_filter.tau}
-    return spec, config
 
 
 __all__ = ["DEFAULT_DELAY", "DEFAULT_CONTROL_PERIOD", "DEFAULT_INTEGRAL_LIMIT", "DEFAULT_COMMAND_TAU", "N_PAIRS",
            "ChannelParams", "ForceFeedbackParams", "IntegralParams", "CommandFilterParams", "ControllerParams",
            "PATHWAY_SECTIONS", "zero_params", "from_sections", "from_preset", "to_preset", "to_ros", "from_ros",
-           "ros_names", "per_muscle", "to_episode"]
+           "ros_names", "per_muscle", "to_episode", "episode_config_fields"]
