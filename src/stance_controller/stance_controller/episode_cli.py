@@ -35,6 +35,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from stance_sim.controller_params import DEFAULT_DELAY
 from stance_sim.errors import StanceError
 
 #: Activation window of the --pd mode (s), Eq 15.
@@ -222,8 +223,8 @@ def build(args: argparse.Namespace):
             noise[key] = getattr(args, key)
     seed = args.seed if args.seed is not None else (noise["seed"] if preset_noise.get("from_preset") else None)
     cfg = EpisodeConfig(duration=args.duration, control_period=period,
-                        tau_fb=0.04 if tau_fb is None else tau_fb,
-                        tau_trans=0.04 if tau_tr is None else tau_tr, tendon=args.tendon,
+                        tau_fb=DEFAULT_DELAY if tau_fb is None else tau_fb,
+                        tau_trans=DEFAULT_DELAY if tau_tr is None else tau_tr, tendon=args.tendon,
                         activation_window=window, record_every=record_every,
                         failure_spheres=spheres, seed=seed, sensory_noise=noise["sensory_noise"],
                         sensory_velocity_noise=noise["sensory_velocity_noise"], motor_noise=noise["motor_noise"],

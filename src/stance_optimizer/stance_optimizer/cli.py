@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from stance_sim.contract import MUSCLE_SETS
+from stance_sim.controller_params import DEFAULT_DELAY
 
 from .cma_loop import CmaSettings
 
@@ -234,7 +235,7 @@ def stage_gains(args: argparse.Namespace, run: pathlib.Path, model: Any, backend
                          validation_fail_reason=val.fail_reason[0])
         name = f"opt_uff{label}_seed{args.seed}"
         G.write_preset(pathlib.Path(args.preset_dir) / f"{name}.yaml", name, model, prob, gains, res,
-                       0.04, 0.04, args.seed, extra)
+                       DEFAULT_DELAY, DEFAULT_DELAY, args.seed, extra)
         print(f"u_ff {target}: J {res.best_j:.6g}, T_fail {G.best_t_fail(res):.3f} s, "
               f"{res.generations} generations -> {name}.yaml")
 

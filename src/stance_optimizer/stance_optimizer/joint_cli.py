@@ -14,6 +14,8 @@ from typing import Any
 
 import numpy as np
 
+from stance_sim.controller_params import DEFAULT_DELAY
+
 
 def joint_label(args: argparse.Namespace) -> str:
     """The run's label: ``--label``, else ``hold<S>`` / ``w<w_effort>`` ('.' written as 'p')."""
@@ -144,7 +146,7 @@ def write_joint_preset(path: pathlib.Path, name: str, model: Any, problem: Any, 
         ch = dc.replace(channels, vestibular=dc.replace(channels.vestibular, gains=tuple(g[:18])),
                         visual=dc.replace(channels.visual, gains=tuple(g[18:])))
         sections = {k: v for k, v in ch.sections().items() if getattr(ch, k).active}
-    write_preset(path, name, model, gp, np.asarray(cand["gains"]), res.stages[-1], 0.04, 0.04, seed, extra,
+    write_preset(path, name, model, gp, np.asarray(cand["gains"]), res.stages[-1], DEFAULT_DELAY, DEFAULT_DELAY, seed, extra,
                  channels=sections)
     return path
 
