@@ -12,7 +12,8 @@ Per candidate, on a free graph:
      stop_on_failure, ``preset: ''``, ``autostart: false``;
   2. the controller's parameters (SetParameters on ``<ns>/<controller node>``): whatever the
      candidate names (for the neural controller: ``u_ff.<pair>``, ``gains.<name>``,
-     ``objective_posture.<joint>``, ``tau_fb``, ``tau_trans``, ``control_period``);
+     ``objective_posture.<joint>``, ``tau_fb``, ``tau_trans``, ``control_period``, plus any noise,
+     channel or pathway parameter that differs from its default: :func:`to_graph_job`);
   3. ``<ns>/stance/plant/reset`` then ``<ns>/stance/plant/start`` (std_srvs/Trigger);
   4. the outcome from ``<ns>/stance/status`` (state ``ended``: reason, t_fail, j_stability, q).
 
