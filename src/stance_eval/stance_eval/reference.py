@@ -23,14 +23,6 @@ def human_reference(path: str | pathlib.Path | None = None) -> dict[str, dict]:
     return {m["id"]: m for m in doc["metrics"]}
 
 
-def human_value(entry_id: str, path: str | pathlib.Path | None = None) -> dict:
-    """The ``value`` mapping of one human reference entry; KeyError names the missing id."""
-    ref = human_reference(path)
-    if entry_id not in ref:
-        raise KeyError(f"human reference: no entry with id {entry_id!r}")
-    return ref[entry_id]["value"]
-
-
 def paper_tables(path: str | pathlib.Path | None = None) -> dict:
     """Jiang 2016 Tables 3–5 as transcribed in data/paper_tables.yaml (keyed per ||u_ff||)."""
     return _load(str(path or PAPER_TABLES))

@@ -564,8 +564,3 @@ class LocalGraphs:
 
         stop_processes(self.procs, grace=5.0)
         self.procs = []
-
-
-def parallel_namespaces(n: int, prefix: str = NS_PREFIX) -> list[str]:
-    """The namespaces LocalGraphs(n) uses (for graphs you started yourself the same way)."""
-    return [f"{prefix}{i}" for i in range(n)]

@@ -183,13 +183,6 @@ def check_number(field: str, value: Any, *, lo: float | None = None, hi: float |
     return v
 
 
-def check_int(field: str, value: Any, lo: int | None = None) -> int:
-    """An int (not a bool) ≥ ``lo``; ValueError naming ``field``."""
-    if isinstance(value, bool) or not isinstance(value, int) or (lo is not None and value < lo):
-        raise ValueError(f"{field}: must be an integer{f' ≥ {lo}' if lo is not None else ''}, got {value!r}")
-    return int(value)
-
-
 def period_ns(period: float, field: str = "control_period") -> int:
     """A control period (s) in integer nanoseconds; ValueError if it is not a positive whole number of ns."""
     if isinstance(period, bool) or not isinstance(period, (int, float)) or not math.isfinite(period):

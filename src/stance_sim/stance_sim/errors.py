@@ -12,7 +12,3 @@ class ModelError(StanceError):
 
 class PresetError(StanceError):
     """A controller preset is missing a field or holds an invalid value."""
-
-
-class SimulationDiverged(StanceError):
-    """The physics produced non-finite or runaway state."""

@@ -79,10 +79,6 @@ class Scene:
         obj = np.asarray(d.wrap_obj).reshape(-1)[adr:adr + num]
         return pts[obj != -2].copy()   # −2 marks a pulley (a break), not a point of the path
 
-    def muscle_paths(self) -> list[np.ndarray]:
-        """Every muscle's via points (model order)."""
-        return [self.muscle_path(i) for i in range(self.n_muscles)]
-
     def sphere_centres(self) -> np.ndarray:
         """(S, 3) m: the contact sphere centres (model card order: right heel … left toe)."""
         return self.data.site_xpos[self.model.spheres.site_ids].copy()
