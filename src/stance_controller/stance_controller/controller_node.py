@@ -239,8 +239,8 @@ class ControllerNode(Node):
             if p.name == "preset" and p.value:
                 try:
                     vals = preset_parameter_values(p.value, self.model)
-                except Exception:
-                    return out  # the on-set callback reports the error
+                except (OSError, ValueError):
+                    return out  # not silent: the on-set callback loads it again and returns the reason
                 given = {q.name for q in params}
                 out += [Parameter(n, value=int(v) if n == "noise_seed" else float(v))
                         for n, v in vals.items() if n not in given]
@@ -255,7 +255,7 @@ class ControllerNode(Node):
                 if p.value:
                     try:
                         preset_parameter_values(p.value, self.model)
-                    except Exception as exc:
+                    except (OSError, ValueError) as exc:  # PresetError is a ValueError
                         return SetParametersResult(successful=False, reason=f"preset: {exc}")
                 continue
             if p.name not in self._parameters:
@@ -263,7 +263,7 @@ class ControllerNode(Node):
             changes[p.name] = p.value
         try:
             cfg = ControllerConfig(self._values(changes), self.model)
-        except Exception as exc:
+        except ValueError as exc:  # the config's checks name the parameter
             return SetParametersResult(successful=False, reason=str(exc))
         self._pending = cfg  # takes effect at the next episode start
         return SetParametersResult(successful=True)

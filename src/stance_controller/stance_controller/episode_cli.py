@@ -35,7 +35,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from stance_sim.errors import StanceError
+from stance_sim.errors import UserInputError
 
 #: Activation window of the --pd mode (s), Eq 15.
 PD_WINDOW = (3.0, 5.0)
@@ -101,10 +101,10 @@ def _delay_s(ms: float | None, name: str, period: float) -> float | None:
     if ms is None:
         return None
     if not math.isfinite(ms) or ms < 0:
-        raise ValueError(f"--{name}: must be a non-negative number of ms, got {ms!r}")
+        raise UserInputError(f"--{name}: must be a non-negative number of ms, got {ms!r}")
     n = round(ms / (period * 1e3))
     if abs(ms - n * period * 1e3) > 1e-9 * max(ms, 1.0):
-        raise ValueError(f"--{name}: {ms!r} ms is not a multiple of the {period * 1e3:g} ms control period")
+        raise UserInputError(f"--{name}: {ms!r} ms is not a multiple of the {period * 1e3:g} ms control period")
     return n * period
 
 
@@ -124,7 +124,7 @@ def _finite(x: Any) -> Any:
 
 
 def build(args: argparse.Namespace):
-    """(model, EpisodeSpec, EpisodeConfig, info dict) for parsed arguments; ValueError/StanceError on bad input."""
+    """(model, EpisodeSpec, EpisodeConfig, info dict) for parsed arguments; UserInputError on bad input."""
     from stance_sim.model import load_model  # noqa: PLC0415
 
     from .episode import EpisodeConfig, EpisodeSpec  # noqa: PLC0415
@@ -134,33 +134,33 @@ def build(args: argparse.Namespace):
 
     period = 0.001
     if not (math.isfinite(args.duration) and args.duration > 0):
-        raise ValueError(f"--duration: must be a positive number of seconds, got {args.duration!r}")
+        raise UserInputError(f"--duration: must be a positive number of seconds, got {args.duration!r}")
     tau_fb = _delay_s(args.feedback_delay_ms, "feedback-delay-ms", period)
     tau_tr = _delay_s(args.transmission_delay_ms, "transmission-delay-ms", period)
     if args.record_every is not None and args.record_every < 1:
-        raise ValueError(f"--record-every: must be a positive number of ticks, got {args.record_every}")
+        raise UserInputError(f"--record-every: must be a positive number of ticks, got {args.record_every}")
     if args.out is not None and not str(args.out).endswith(".npz"):
-        raise ValueError(f"--out: expected a .npz file name, got {args.out!r}")
+        raise UserInputError(f"--out: expected a .npz file name, got {args.out!r}")
     if args.record_every is not None and args.out is None:
-        raise ValueError("--record-every: needs --out FILE.npz (the trajectory is only written there)")
+        raise UserInputError("--record-every: needs --out FILE.npz (the trajectory is only written there)")
     if args.batch < 1:
-        raise ValueError(f"--batch: must be a positive number of copies, got {args.batch}")
+        raise UserInputError(f"--batch: must be a positive number of copies, got {args.batch}")
     if not (math.isfinite(args.perturb_gains) and 0.0 <= args.perturb_gains < 1.0):
-        raise ValueError(f"--perturb-gains: must be a fraction in [0, 1), got {args.perturb_gains!r}")
+        raise UserInputError(f"--perturb-gains: must be a fraction in [0, 1), got {args.perturb_gains!r}")
     if args.perturb_gains > 0 and args.seed is None:
-        raise ValueError("--perturb-gains: needs --seed S (the perturbation is seeded)")
+        raise UserInputError("--perturb-gains: needs --seed S (the perturbation is seeded)")
     if args.threads is not None and args.threads < 1:
-        raise ValueError(f"--threads: must be >= 1, got {args.threads}")
+        raise UserInputError(f"--threads: must be >= 1, got {args.threads}")
     pushes = []
     for body, force, start, dur in args.push:
         try:
             pushes.append((body, float(force), float(start), float(dur)))
         except ValueError:
-            raise ValueError(f"--push: FORCE_N, START_S and DURATION_S must be numbers, got {force!r} {start!r} {dur!r}") from None
+            raise UserInputError(f"--push: FORCE_N, START_S and DURATION_S must be numbers, got {force!r} {start!r} {dur!r}") from None
     if args.batch > 1 and args.out is not None:
-        raise ValueError("--out: records copy 0 only; run it with --batch 1")
+        raise UserInputError("--out: records copy 0 only; run it with --batch 1")
     if args.posture is not None and not all(math.isfinite(v) and abs(v) <= 180 for v in args.posture):
-        raise ValueError(f"--posture: angles must be finite degrees within ±180, got {args.posture}")
+        raise UserInputError(f"--posture: angles must be finite degrees within ±180, got {args.posture}")
     model = load_model()
     M = len(model.muscle_names)
     spheres = None
@@ -172,7 +172,7 @@ def build(args: argparse.Namespace):
             known = set(model.spheres.names)
             unknown = [n for n in names if n not in known]
             if unknown or not names:
-                raise ValueError(f"--failure-spheres: unknown spheres {unknown} (known: "
+                raise UserInputError(f"--failure-spheres: unknown spheres {unknown} (known: "
                                  f"{sorted(known)}, or 'none')")
             spheres = tuple(names)
     window = None
@@ -184,10 +184,10 @@ def build(args: argparse.Namespace):
     if args.preset is not None:
         path = Path(args.preset)
         if not path.is_file():
-            raise ValueError(f"--preset: no such preset file {str(path)!r}")
+            raise UserInputError(f"--preset: no such preset file {str(path)!r}")
         pre = load_preset(path, pair_names=list(model.pair_names), period=period)
         if pre.u_ff is None:
-            raise ValueError(f"--preset: {str(path)!r} is kind {pre.kind!r} and has no u_ff")
+            raise UserInputError(f"--preset: {str(path)!r} is kind {pre.kind!r} and has no u_ff")
         u = expand_pairs(pre.u_ff_array(list(model.pair_names)), model.pair_index)
         gains = np.atleast_2d(pre.gains_array())
         q_init, q_obj = pre.posture_array("initial"), pre.posture_array("objective")
@@ -204,7 +204,7 @@ def build(args: argparse.Namespace):
         if args.pd is not None:
             P, D = args.pd
             if not all(math.isfinite(v) and v >= 0 for v in (P, D)):
-                raise ValueError(f"--pd: P and D must be finite and non-negative, got {args.pd}")
+                raise UserInputError(f"--pd: P and D must be finite and non-negative, got {args.pd}")
             gains = gains_to_array(pd_pattern(P, D))
             if args.duration > PD_WINDOW[0]:
                 window = (PD_WINDOW[0], min(PD_WINDOW[1], args.duration))
@@ -236,7 +236,7 @@ def build(args: argparse.Namespace):
         mjm = mujoco.MjModel.from_xml_path(str(model.xml_path))
         for body, *_ in pushes:
             if mujoco.mj_name2id(mjm, mujoco.mjtObj.mjOBJ_BODY, body) < 0:
-                raise ValueError(f"--push: no body {body!r} (bodies: "
+                raise UserInputError(f"--push: no body {body!r} (bodies: "
                                  f"{[mjm.body(i).name for i in range(1, mjm.nbody)]})")
     N = int(args.batch)
     gains = np.repeat(np.atleast_2d(gains), N, axis=0)
@@ -328,7 +328,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         model, spec, cfg, info = build(args)
-    except (ValueError, StanceError) as exc:
+    except UserInputError as exc:
         parser.error(str(exc))
     from .episode import run_episodes  # noqa: PLC0415
 

@@ -27,6 +27,7 @@ import threading
 import time
 
 from stance_sim.contract import CONTROLLERS
+from stance_sim.errors import UserInputError
 
 RECORDER_NODE = "stance_recorder"
 
@@ -51,7 +52,7 @@ def controller_command(params: dict, kind: str = "neural") -> list[str]:
     """Command line of a controller process ('neural' or 'pd')."""
     module = {"neural": "stance_controller.controller_node", "pd": "stance_controller.pd_node"}
     if kind not in module:
-        raise ValueError(f"controller: unknown kind {kind!r} (use 'neural' or 'pd')")
+        raise UserInputError(f"controller: unknown kind {kind!r} (use 'neural' or 'pd')")
     return [sys.executable, "-m", module[kind]] + _ros_args(params)
 
 
@@ -128,6 +129,7 @@ class GraphMonitor:
         self.rc = rc
         self.ctx = rclpy.Context()
         kw = {} if domain_id is None else {"domain_id": int(domain_id)}
+        rc.ensure_localhost_discovery()
         rclpy.init(context=self.ctx, **kw)
         self.node = rclpy.create_node("stance_graph", context=self.ctx)
         self.ex = rc.make_executor(self.ctx, "single")
@@ -176,7 +178,7 @@ class GraphMonitor:
         node = self.node
         try:
             subs = node.get_subscriber_names_and_types_by_node(RECORDER_NODE, "/")
-        except Exception:   # the recorder is not discovered yet
+        except RuntimeError:   # rclpy's NodeNameNonExistentError: the recorder is not discovered yet
             return False
         topics = [name for name, _types in subs]
         if not topics:

@@ -22,6 +22,7 @@ import sys
 
 import numpy as np
 
+from stance_sim.errors import UserInputError
 from stance_sim import ros_common as rc
 
 from rclpy.node import Node  # noqa: E402
@@ -58,15 +59,15 @@ class PDControllerNode(Node):
              for n in ("kp", "kd", "u_base", "delay", "control_period")}
         for n, x in v.items():
             if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
-                raise ValueError(f"{n}: must be a finite number, got {x!r}")
+                raise UserInputError(f"{n}: must be a finite number, got {x!r}")
         if not 0 <= v["u_base"] <= 1:
-            raise ValueError(f"u_base: must lie in [0, 1], got {v['u_base']!r}")
+            raise UserInputError(f"u_base: must lie in [0, 1], got {v['u_base']!r}")
         if v["delay"] < 0:
-            raise ValueError(f"delay: must be ≥ 0 s, got {v['delay']!r}")
+            raise UserInputError(f"delay: must be ≥ 0 s, got {v['delay']!r}")
         per = rc.period_ns(v["control_period"])
         d_ns = round(v["delay"] * 1e9)
         if d_ns % per:
-            raise ValueError(f"delay: {v['delay']} s is not a multiple of control_period")
+            raise UserInputError(f"delay: {v['delay']} s is not a multiple of control_period")
         # applied at the next episode start (the next sensing stamped 0), never mid-episode
         self._pending = (per, d_ns // per, v)
         if not hasattr(self, "_p"):

@@ -17,12 +17,13 @@ from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.rosbag2 import ReaderError
 
 from stance_sim import contract as _C
+from stance_sim.errors import UserInputError
 
 from .bagrecover import BagRecoveryError, Recovery, scan_storage, storage_files
 from .bagwriter import BagWriter, typestore
 
 
-class BagFormatError(ValueError):
+class BagFormatError(UserInputError):
     """The bag or run directory lacks what the evaluation needs (names the topic or field)."""
 
 
@@ -147,7 +148,7 @@ class BagSource:
                 self._reader = reader
                 self.topics = {c.topic: c.msgtype for c in reader.connections}
                 return
-            except Exception as exc:   # rosbags' Reader/Storage errors: fall back to a scan
+            except Exception as exc:   # any rosbags reader/storage error: reported in ``recovered``, then a scan
                 why = f"{type(exc).__name__}: {exc}"
         else:
             why = "the bag was never closed (no metadata.yaml)"
@@ -177,7 +178,7 @@ class BagSource:
     def deserialize(self, raw: bytes, msgtype: str):
         try:
             return self._ts.deserialize_cdr(raw, msgtype)
-        except Exception as exc:
+        except Exception as exc:  # rosbags' deserializer: re-raised as a BagFormatError naming the bag (chained)
             raise BagFormatError(f"{self.path}: a {msgtype} message cannot be deserialized "
                                  f"({type(exc).__name__}: {exc})") from exc
 

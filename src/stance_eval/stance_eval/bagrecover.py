@@ -29,13 +29,15 @@ import struct
 import zlib
 from typing import Iterator
 
+from stance_sim.errors import UserInputError
+
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 _OP_SCHEMA, _OP_CHANNEL, _OP_MESSAGE, _OP_CHUNK, _OP_DATA_END, _OP_FOOTER = 0x03, 0x04, 0x05, 0x06, 0x0F, 0x02
 _KNOWN_OPS = set(range(0x01, 0x10))
 _MAX_RECORD = 1 << 34   # a record length beyond 16 GiB is corruption, not data
 
 
-class BagRecoveryError(ValueError):
+class BagRecoveryError(UserInputError):
     """A bag file that cannot be read at all (names the file and the reason)."""
 
 

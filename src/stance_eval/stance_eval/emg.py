@@ -30,6 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 import yaml
 
+from stance_sim.errors import UserInputError
+
 DATA = pathlib.Path(__file__).resolve().parent / "data"
 DEFAULT_RANGES = DATA / "emg_ranges.yaml"
 
@@ -73,31 +75,31 @@ def load_ranges(path: str | pathlib.Path | None = None) -> dict[str, EmgRange]:
         with open(path, encoding="utf-8") as f:
             doc = yaml.safe_load(f) or {}
     except OSError as exc:
-        raise ValueError(f"{path}: cannot read the EMG ranges file ({exc.strerror or exc})") from exc
+        raise UserInputError(f"{path}: cannot read the EMG ranges file ({exc.strerror or exc})") from exc
     except (UnicodeDecodeError, yaml.YAMLError) as exc:
-        raise ValueError(f"{path}: not a YAML EMG ranges file ({type(exc).__name__}: "
+        raise UserInputError(f"{path}: not a YAML EMG ranges file ({type(exc).__name__}: "
                          f"{str(exc).splitlines()[0] if str(exc) else ''})") from exc
     entries = doc.get("muscles", doc) if isinstance(doc, dict) else None
     if not isinstance(entries, dict):
-        raise ValueError(f"{path}: expected a mapping 'muscles: {{name: {{range: [low, high]}}}}'")
+        raise UserInputError(f"{path}: expected a mapping 'muscles: {{name: {{range: [low, high]}}}}'")
     out: dict[str, EmgRange] = {}
     for name, spec in entries.items():
         if name in ("units", "source"):
             continue
         if name not in MODEL_MUSCLE:
-            raise ValueError(f"{path}: muscles.{name}: unknown muscle (expected one of {', '.join(MEASURED_MUSCLES)})")
+            raise UserInputError(f"{path}: muscles.{name}: unknown muscle (expected one of {', '.join(MEASURED_MUSCLES)})")
         rng = spec.get("range") if isinstance(spec, dict) else spec
         if not (isinstance(rng, (list, tuple)) and len(rng) == 2):
-            raise ValueError(f"{path}: muscles.{name}.range: expected [low, high], got {rng!r}")
+            raise UserInputError(f"{path}: muscles.{name}.range: expected [low, high], got {rng!r}")
         try:
             lo, hi = (None if v is None else float(v) for v in rng)
         except (TypeError, ValueError):
-            raise ValueError(f"{path}: muscles.{name}.range: expected numbers, got {rng!r}") from None
+            raise UserInputError(f"{path}: muscles.{name}.range: expected numbers, got {rng!r}") from None
         for v in (lo, hi):
             if v is not None and not 0.0 <= v <= 1.0:
-                raise ValueError(f"{path}: muscles.{name}.range: {v} is not a fraction of MVC in [0, 1]")
+                raise UserInputError(f"{path}: muscles.{name}.range: {v} is not a fraction of MVC in [0, 1]")
         if lo is not None and hi is not None and lo > hi:
-            raise ValueError(f"{path}: muscles.{name}.range: low {lo} > high {hi}")
+            raise UserInputError(f"{path}: muscles.{name}.range: low {lo} > high {hi}")
         meta = spec if isinstance(spec, dict) else {}
         out[name] = EmgRange(name, lo, hi, meta.get("source_id"), meta.get("note"))
     return out

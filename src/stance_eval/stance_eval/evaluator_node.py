@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 import os
 import sys
+import traceback
 
 import numpy as np
 import rclpy
@@ -26,6 +27,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
+from stance_sim.errors import UserInputError
 from stance_sim.contract import SIDES
 
 from . import emg
@@ -67,26 +69,26 @@ class EvaluatorNode(Node):
         v = {n: changes[n] if n in changes else self.get_parameter(n).value for n in names}
         dur = v["duration"]
         if isinstance(dur, bool) or not isinstance(dur, (int, float)) or not math.isfinite(dur) or dur < 0:
-            raise ValueError(f"duration: must be >= 0 s of sim time (0 = evaluate on failure only), got {dur!r}")
+            raise UserInputError(f"duration: must be >= 0 s of sim time (0 = evaluate on failure only), got {dur!r}")
         w = v["window"]
         try:
             w = [float(x) for x in w]
         except (TypeError, ValueError):
-            raise ValueError(f"window: must be two numbers [t0, t1] in s, got {w!r}") from None
+            raise UserInputError(f"window: must be two numbers [t0, t1] in s, got {w!r}") from None
         if len(w) != 2 or not all(math.isfinite(x) for x in w) or w[0] < 0 or not w[0] < w[1]:
-            raise ValueError(f"window: must be [t0, t1] s with 0 <= t0 < t1, got {w!r}")
+            raise UserInputError(f"window: must be [t0, t1] s with 0 <= t0 < t1, got {w!r}")
         if v["side"] not in SIDES:
-            raise ValueError(f"side: must be 'r', 'l' or 'both', got {v['side']!r}")
+            raise UserInputError(f"side: must be 'r', 'l' or 'both', got {v['side']!r}")
         path = v["emg_ranges"]
         if not isinstance(path, str):
-            raise ValueError(f"emg_ranges: must be a file path ('' = the shipped ranges), got {path!r}")
+            raise UserInputError(f"emg_ranges: must be a file path ('' = the shipped ranges), got {path!r}")
         if path:
             if not os.path.isfile(path):
-                raise ValueError(f"emg_ranges: file {path!r} not found")
+                raise UserInputError(f"emg_ranges: file {path!r} not found")
             try:
                 emg.load_ranges(path)
-            except Exception as exc:
-                raise ValueError(f"emg_ranges: {exc}") from None
+            except ValueError as exc:  # emg.load_ranges names the file and the field
+                raise UserInputError(f"emg_ranges: {exc}") from None
         v["duration"], v["window"] = float(dur), w
         return v
 
@@ -159,7 +161,8 @@ class EvaluatorNode(Node):
                 res = evaluate(rec, window=None, **kw)           # episode ended before the window: whole episode
                 res["window_fallback"] = f"whole episode ({exc})"
             res["episode_end"] = why
-        except Exception as exc:   # report, don't die: the next episode may be fine
+        except Exception as exc:   # report (log with traceback, and in the metrics), don't die: the next episode may be fine
+            self.get_logger().error(f"episode {self.episode}: evaluation failed: {exc}\n{traceback.format_exc()}")
             res = {"episode_end": why, "error": f"{type(exc).__name__}: {exc}"}
         self.last_metrics = res
         self.pub.publish(String(data=dumps(res, indent=None)))

@@ -50,6 +50,7 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+from stance_sim.errors import UserInputError
 from stance_sim import contract as _C
 from stance_sim.contract import STORAGES, check_choice
 
@@ -145,23 +146,23 @@ class RecorderNode(Node):
         names = ("output", "storage", "topics", "duration", "discover", "queue_depth", "flush_period")
         v = {n: changes[n] if n in changes else self.get_parameter(n).value for n in names}
         if not isinstance(v["output"], str) or not v["output"]:
-            raise ValueError(f"output: must be a non-empty directory path, got {v['output']!r}")
+            raise UserInputError(f"output: must be a non-empty directory path, got {v['output']!r}")
         check_choice("storage", v["storage"], STORAGES)
         topics = v["topics"]
         if isinstance(topics, str) or not all(isinstance(t, str) and t.startswith("/") for t in topics or []) \
                 or not topics:
-            raise ValueError(f"topics: must be a non-empty list of absolute topic names, got {topics!r}")
+            raise UserInputError(f"topics: must be a non-empty list of absolute topic names, got {topics!r}")
         dur = v["duration"]
         if isinstance(dur, bool) or not isinstance(dur, (int, float)) or not math.isfinite(dur) or dur < 0:
-            raise ValueError(f"duration: must be >= 0 s of sim time (0 = no limit), got {dur!r}")
+            raise UserInputError(f"duration: must be >= 0 s of sim time (0 = no limit), got {dur!r}")
         if not isinstance(v["discover"], bool):
-            raise ValueError(f"discover: must be a bool, got {v['discover']!r}")
+            raise UserInputError(f"discover: must be a bool, got {v['discover']!r}")
         qd = v["queue_depth"]
         if isinstance(qd, bool) or not isinstance(qd, int) or qd < 1:
-            raise ValueError(f"queue_depth: must be an integer >= 1 (messages per topic), got {qd!r}")
+            raise UserInputError(f"queue_depth: must be an integer >= 1 (messages per topic), got {qd!r}")
         fp = v["flush_period"]
         if isinstance(fp, bool) or not isinstance(fp, (int, float)) or not math.isfinite(fp) or fp < 0:
-            raise ValueError(f"flush_period: must be >= 0 wall s (0 = only on close), got {fp!r}")
+            raise UserInputError(f"flush_period: must be >= 0 wall s (0 = only on close), got {fp!r}")
         v["duration"] = float(dur)
         v["flush_period"] = float(fp)
         v["topics"] = list(topics)
@@ -241,7 +242,9 @@ class RecorderNode(Node):
                     "best_effort" if q.reliability == ReliabilityPolicy.BEST_EFFORT else "reliable",
                     max(int(q.depth), 1),
                     "transient_local" if q.durability == DurabilityPolicy.TRANSIENT_LOCAL else "volatile"))
-        except Exception:  # graph query failure: fall back to our own QoS
+        except RuntimeError as exc:  # rclpy's RCLError: the graph query failed; fall back to our own QoS
+            self.get_logger().warning(f"{topic}: publishers' QoS not readable ({exc}); recording with the "
+                                      f"contract's QoS")
             offered = []
         spec = qos_for(topic)
         self.writer.add_topic(topic, self._types[topic], offered or [make_qos(spec.reliability, spec.depth)])

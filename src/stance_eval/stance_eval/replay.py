@@ -15,6 +15,7 @@ import time
 import rclpy
 from rclpy.node import Node
 
+from stance_sim.errors import UserInputError
 from .bagio import BagSource
 from .recorder_node import _qos_profile
 from .topics import ros_type_to_rclpy
@@ -35,7 +36,7 @@ def replay(node: Node, bag, rate: float = 1.0, topics: list[str] | None = None,
     after ``warn`` was given one line saying how much was recovered.
     ``discovery_wait`` (wall s) passes between creating the publishers and the first message."""
     if rate < 0:
-        raise ValueError(f"rate: must be >= 0 (0 = as fast as possible), got {rate}")
+        raise UserInputError(f"rate: must be >= 0 (0 = as fast as possible), got {rate}")
     n = 0
     pubs: dict[str, object] = {}
     with BagSource(bag) as src:
@@ -45,7 +46,7 @@ def replay(node: Node, bag, rate: float = 1.0, topics: list[str] | None = None,
         if topics is not None:
             missing = sorted(set(topics) - set(src.topics))
             if missing:
-                raise ValueError(f"topics: not in the bag: {', '.join(missing)}")
+                raise UserInputError(f"topics: not in the bag: {', '.join(missing)}")
         for topic, msgtype in src.topics.items():
             if want is None or topic in want:
                 pubs[topic] = node.create_publisher(ros_type_to_rclpy(msgtype), topic, _qos_profile(topic))

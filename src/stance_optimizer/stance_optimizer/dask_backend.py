@@ -110,7 +110,7 @@ class DaskBackend:
                    for s, e in bounds]
         try:
             done = self.client.gather(futures)
-        except Exception as exc:
+        except Exception as exc:  # whatever the cluster raised, re-raised with the kernel named (chained)
             raise RuntimeError(f"dask: kernel {kernel!r} failed on the cluster: {type(exc).__name__}: {exc}") from exc
         arrs, strs = [], []
         for (s, e), (arr, st) in zip(bounds, done):

@@ -22,6 +22,8 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import yaml
 
+from stance_sim.errors import UserInputError
+
 #: The evaluator's range file in the source tree (may be absent in an installed copy).
 DEFAULT_PATH = pathlib.Path(__file__).resolve().parents[2] / "stance_eval" / "stance_eval" / "data" / "emg_ranges.yaml"
 
@@ -35,7 +37,7 @@ MODEL_MUSCLE: dict[str, str] = {
 EmgBounds = tuple[float | None, float | None]
 
 
-class EmgRangeError(ValueError):
+class EmgRangeError(UserInputError):
     """A range file that cannot be read or has a malformed entry (the message names file and field)."""
 
 

@@ -42,7 +42,7 @@ def seed_channels(args: argparse.Namespace, preset: Any) -> Any:
             ch = dc.replace(ch, vestibular=dc.replace(ch.vestibular, delay=float(args.vestibular_delay)))
         if getattr(args, "visual_delay", None) is not None:
             ch = dc.replace(ch, visual=dc.replace(ch.visual, delay=float(args.visual_delay)))
-    except Exception as exc:
+    except ValueError as exc:  # a delay the channel refuses (stance_controller.channels names it)
         raise SystemExit(f"stance-optimize joint: {exc}") from None
     return ch
 

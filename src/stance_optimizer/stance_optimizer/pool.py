@@ -56,6 +56,8 @@ class WorkerPool:
         from rclpy.executors import SingleThreadedExecutor
         self._own_context = False
         if context is None and not rclpy.ok():
+            from stance_sim.ros_common import ensure_localhost_discovery
+            ensure_localhost_discovery()
             rclpy.init()
             self._own_context = True
         self.node = rclpy.create_node(node_name + f"_{os.getpid()}", context=context)

@@ -36,6 +36,8 @@ from typing import Any, Callable
 
 import numpy as np
 
+from stance_sim.errors import UserInputError
+
 from .checkpoint import save_json_atomic
 
 #: Default axes: F0 × 1.0 … 0.6 and +0 … +60 ms in 10 ms steps (includes +0, +20, +40, +60).
@@ -43,7 +45,7 @@ DEFAULT_STRENGTHS = (1.0, 0.9, 0.8, 0.7, 0.6)
 DEFAULT_EXTRA_DELAYS = (0.0, 0.01, 0.02, 0.03, 0.04, 0.05, 0.06)
 
 
-class RobustnessError(RuntimeError):
+class RobustnessError(UserInputError):
     """A grid that cannot run or resume (names the file or the setting)."""
 
 

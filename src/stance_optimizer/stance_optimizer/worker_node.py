@@ -15,6 +15,8 @@ from typing import Any, Callable
 
 import numpy as np
 
+from stance_sim.errors import UserInputError
+
 WORKER_PREFIX = "stance_worker_"
 
 
@@ -31,7 +33,7 @@ def default_suffix() -> str:
 def check_nthread(value: Any) -> int:
     """The ``nthread`` parameter: int >= 0 (0 = the plant's default, min(rows, 2)); ValueError names it."""
     if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-        raise ValueError(f"nthread: must be an integer >= 0 (0 = automatic: min(rows, 2) threads), got {value!r}")
+        raise UserInputError(f"nthread: must be an integer >= 0 (0 = automatic: min(rows, 2) threads), got {value!r}")
     return value
 
 
@@ -86,7 +88,7 @@ class EpisodeWorker:
             return
         try:
             rid, kernel, header, rows = ros_wire.unpack_request(msg)
-        except Exception as exc:  # malformed message: nothing to key a response on
+        except ValueError as exc:  # malformed message (ros_wire names it): nothing to key a response on
             self.node.get_logger().error(f"dropping malformed request: {exc}")
             return
         try:
@@ -95,7 +97,7 @@ class EpisodeWorker:
             out = self.kernels[kernel](header, rows)
             arr, strings = out if isinstance(out, tuple) else (out, None)
             self.pub.publish(ros_wire.pack_response(rid, arr, strings=strings))
-        except Exception as exc:
+        except Exception as exc:  # logged with its traceback and answered: the optimizer re-raises it
             self.node.get_logger().error(f"request {rid} failed: {exc}\n{traceback.format_exc()}")
             self.pub.publish(ros_wire.pack_response(rid, None, error=f"{type(exc).__name__}: {exc}"))
         self.answered += 1

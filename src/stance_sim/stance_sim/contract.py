@@ -23,6 +23,8 @@ import math
 from dataclasses import dataclass
 from typing import Any, Sequence
 
+from stance_sim.errors import UserInputError
+
 # --- topics (relative names; type names in rosbag2's "pkg/msg/Type" form) ------------------------
 TOPIC_CLOCK = "clock"
 TOPIC_MUSCLE_STATES = "stance/muscle_states"
@@ -166,7 +168,7 @@ DEFAULT_PRESET = "default"
 def check_choice(field: str, value: Any, choices: Sequence[str]) -> str:
     """``value`` if it is one of ``choices``, else ValueError naming ``field`` and the choices."""
     if not isinstance(value, str) or value not in choices:
-        raise ValueError(f"{field}: must be one of {', '.join(repr(c) for c in choices)}, got {value!r}")
+        raise UserInputError(f"{field}: must be one of {', '.join(repr(c) for c in choices)}, got {value!r}")
     return value
 
 
@@ -174,22 +176,22 @@ def check_number(field: str, value: Any, *, lo: float | None = None, hi: float |
                  lo_open: bool = False) -> float:
     """A finite float in [lo, hi] (lo excluded with ``lo_open``); ValueError naming ``field``."""
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ValueError(f"{field}: must be a finite number, got {value!r}")
+        raise UserInputError(f"{field}: must be a finite number, got {value!r}")
     v = float(value)
     if lo is not None and (v <= lo if lo_open else v < lo):
-        raise ValueError(f"{field}: must be {'>' if lo_open else '≥'} {lo:g}, got {v!r}")
+        raise UserInputError(f"{field}: must be {'>' if lo_open else '≥'} {lo:g}, got {v!r}")
     if hi is not None and v > hi:
-        raise ValueError(f"{field}: must be ≤ {hi:g}, got {v!r}")
+        raise UserInputError(f"{field}: must be ≤ {hi:g}, got {v!r}")
     return v
 
 
 def period_ns(period: float, field: str = "control_period") -> int:
     """A control period (s) in integer nanoseconds; ValueError if it is not a positive whole number of ns."""
     if isinstance(period, bool) or not isinstance(period, (int, float)) or not math.isfinite(period):
-        raise ValueError(f"{field}: {period!r} s is not a positive whole number of nanoseconds")
+        raise UserInputError(f"{field}: {period!r} s is not a positive whole number of nanoseconds")
     ns = round(period * 1e9)
     if ns <= 0 or abs(ns - period * 1e9) > 1e-3:
-        raise ValueError(f"{field}: {period!r} s is not a positive whole number of nanoseconds")
+        raise UserInputError(f"{field}: {period!r} s is not a positive whole number of nanoseconds")
     return int(ns)
 
 
@@ -198,5 +200,5 @@ def check_namespace(field: str, value: Any) -> str:
     import re
 
     if not isinstance(value, str) or not re.fullmatch(r"/|(/[A-Za-z_][A-Za-z0-9_]*)+/?", value):
-        raise ValueError(f"{field}: {value!r} is not a ROS namespace such as '/' or '/g1'")
+        raise UserInputError(f"{field}: {value!r} is not a ROS namespace such as '/' or '/g1'")
     return value.rstrip("/") or "/"

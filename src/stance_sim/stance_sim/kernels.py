@@ -35,7 +35,7 @@ try:  # numba is optional: without it every caller runs the numpy reference
 
     NUMBA_AVAILABLE = True
     jit = _numba.njit(cache=True, fastmath=False, error_model="numpy", nogil=True)
-except Exception:  # pragma: no cover - depends on the environment
+except ImportError:  # pragma: no cover - depends on the environment
     _numba = None
     NUMBA_AVAILABLE = False
 

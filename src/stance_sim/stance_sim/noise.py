@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from stance_sim.errors import UserInputError
 from .kernels import jit
 
 STREAM_LENGTH, STREAM_VELOCITY, STREAM_MOTOR = 0, 1, 2
@@ -84,9 +85,9 @@ class NoiseChannel:
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.sd) and self.sd >= 0.0):
-            raise ValueError(f"noise SD must be a finite number >= 0, got {self.sd!r}")
+            raise UserInputError(f"noise SD must be a finite number >= 0, got {self.sd!r}")
         if not (math.isfinite(self.cutoff_hz) and self.cutoff_hz >= 0.0):
-            raise ValueError(f"noise cut-off must be a finite frequency >= 0 Hz (0 = white), got {self.cutoff_hz!r}")
+            raise UserInputError(f"noise cut-off must be a finite frequency >= 0 Hz (0 = white), got {self.cutoff_hz!r}")
 
     @property
     def active(self) -> bool:
@@ -108,5 +109,5 @@ class NoiseChannel:
 def check_seed(seed) -> int:
     """A noise seed as a non-negative int below 2^63 (ValueError otherwise)."""
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= int(seed) < 2 ** 63:
-        raise ValueError(f"noise seed must be an integer in [0, 2^63), got {seed!r}")
+        raise UserInputError(f"noise seed must be an integer in [0, 2^63), got {seed!r}")
     return int(seed)

@@ -46,7 +46,7 @@ def _osim():
     saved = {k: os.environ.get(k) for k in ("LD_LIBRARY_PATH", "SIMBODY_HOME")}
     try:
         import opensim  # noqa: PLC0415
-    except Exception as exc:  # pragma: no cover - environment dependent
+    except (ImportError, OSError) as exc:  # pragma: no cover - environment dependent
         raise ModelError(f"opensim cannot be imported: {exc}") from exc
     finally:
         for key, value in saved.items():

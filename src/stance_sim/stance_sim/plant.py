@@ -621,7 +621,7 @@ class Plant:
     def __del__(self) -> None:  # pragma: no cover - interpreter shutdown order varies
         try:
             self.close()
-        except Exception:
+        except (AttributeError, RuntimeError):  # half-built plant, or the interpreter's thread machinery is gone
             pass
 
 

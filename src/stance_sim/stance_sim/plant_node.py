@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 import sys
 import time
+import traceback
 from typing import Any
 
 import numpy as np
@@ -37,7 +38,7 @@ import numpy as np
 from stance_sim import contract as C
 from stance_sim import ros_common as rc
 from stance_sim.cdr import JointStateTemplate, StampedTemplate
-from stance_sim.errors import StanceError
+from stance_sim.errors import StanceError, UserInputError
 from stance_sim.kernels import stability_increment
 from stance_sim.timing import window_ticks
 
@@ -190,62 +191,62 @@ class PlantNode(Node):
 
         for n in ("timestep", "control_period"):
             if not (isinstance(v[n], (int, float)) and math.isfinite(v[n]) and v[n] > 0):
-                raise ValueError(f"{n}: must be a positive number of seconds, got {v[n]!r}")
+                raise UserInputError(f"{n}: must be a positive number of seconds, got {v[n]!r}")
         try:
             ticks(v["control_period"], v["timestep"])
             rc.period_ns(v["control_period"])
         except ValueError as exc:
-            raise ValueError(f"control_period: {exc}") from None
+            raise UserInputError(f"control_period: {exc}") from None
         if not isinstance(v["limit_forces"], bool):
-            raise ValueError(f"limit_forces: must be a bool, got {v['limit_forces']!r}")
+            raise UserInputError(f"limit_forces: must be a bool, got {v['limit_forces']!r}")
         C.check_choice("tendon", v["tendon"], C.TENDONS)
         C.check_choice("muscle_set", v["muscle_set"], C.MUSCLE_SETS)
         post = np.asarray(list(v["initial_posture"]), dtype=float)
         if post.shape != (N_JOINTS,) or not np.isfinite(post).all():
-            raise ValueError(f"initial_posture: need {N_JOINTS} finite angles (rad), got {list(post)}")
+            raise UserInputError(f"initial_posture: need {N_JOINTS} finite angles (rad), got {list(post)}")
         act = np.asarray(list(v["initial_activation"]), dtype=float)
         if act.size not in (1, 70) or not np.isfinite(act).all() or (act < 0).any() or (act > 1).any():
-            raise ValueError(f"initial_activation: need 1 or 70 values in [0, 1], got {act.size} values")
+            raise UserInputError(f"initial_activation: need 1 or 70 values in [0, 1], got {act.size} values")
         dur = v["duration"]
         if not (math.isfinite(dur) and dur >= 0):
-            raise ValueError(f"duration: must be ≥ 0 s, got {dur!r}")
+            raise UserInputError(f"duration: must be ≥ 0 s, got {dur!r}")
         if dur > 0:
             try:
                 ticks(dur, v["control_period"])
             except ValueError as exc:
-                raise ValueError(f"duration: {exc}") from None
+                raise UserInputError(f"duration: {exc}") from None
         if not (math.isfinite(v["real_time_factor"]) and v["real_time_factor"] >= 0):
-            raise ValueError(f"real_time_factor: must be ≥ 0, got {v['real_time_factor']!r}")
+            raise UserInputError(f"real_time_factor: must be ≥ 0, got {v['real_time_factor']!r}")
         if not (math.isfinite(v["excitation_timeout"]) and v["excitation_timeout"] > 0):
-            raise ValueError(f"excitation_timeout: must be > 0 s, got {v['excitation_timeout']!r}")
+            raise UserInputError(f"excitation_timeout: must be > 0 s, got {v['excitation_timeout']!r}")
         if not (isinstance(v["display_decimation"], int) and v["display_decimation"] >= 1):
-            raise ValueError(f"display_decimation: must be an integer ≥ 1, got {v['display_decimation']!r}")
+            raise UserInputError(f"display_decimation: must be an integer ≥ 1, got {v['display_decimation']!r}")
         if not (math.isfinite(v["status_period"]) and v["status_period"] > 0):
-            raise ValueError(f"status_period: must be > 0 s, got {v['status_period']!r}")
+            raise UserInputError(f"status_period: must be > 0 s, got {v['status_period']!r}")
         win = [float(x) for x in v["activation_window"]]
         if len(win) != 2 or not all(math.isfinite(x) for x in win):
-            raise ValueError(f"activation_window: need [t1, t2] in sim s, got {win}")
+            raise UserInputError(f"activation_window: need [t1, t2] in sim s, got {win}")
         if win == [0.0, 0.0]:
             v["activation_window"] = None
         elif not (0.0 <= win[0] < win[1] and (dur == 0 or win[1] <= dur)):
-            raise ValueError(f"activation_window: need 0 ≤ t1 < t2 ≤ duration ({dur:g} s), got {win}")
+            raise UserInputError(f"activation_window: need 0 ≤ t1 < t2 ≤ duration ({dur:g} s), got {win}")
         else:
             v["activation_window"] = (win[0], win[1])
         for n in ("motor_noise", "noise_cutoff_hz"):
             if not (isinstance(v[n], (int, float)) and math.isfinite(v[n]) and v[n] >= 0):
-                raise ValueError(f"{n}: must be a finite number ≥ 0, got {v[n]!r}")
+                raise UserInputError(f"{n}: must be a finite number ≥ 0, got {v[n]!r}")
         C.check_choice("motor_noise_mode", v["motor_noise_mode"], C.MOTOR_NOISE_MODES)
         if not (isinstance(v["noise_seed"], int) and 0 <= v["noise_seed"] < 2 ** 63):
-            raise ValueError(f"noise_seed: must be an integer in [0, 2^63), got {v['noise_seed']!r}")
+            raise UserInputError(f"noise_seed: must be an integer in [0, 2^63), got {v['noise_seed']!r}")
         if not (math.isfinite(v["marker_period"]) and v["marker_period"] >= 0):
-            raise ValueError(f"marker_period: must be ≥ 0 s (0 = no markers), got {v['marker_period']!r}")
+            raise UserInputError(f"marker_period: must be ≥ 0 s (0 = no markers), got {v['marker_period']!r}")
         if v["preset"]:
             from stance_sim.preset import resolve_preset
 
             try:
                 v["preset"] = str(resolve_preset(v["preset"]))
             except StanceError as exc:
-                raise ValueError(str(exc)) from None
+                raise UserInputError(str(exc)) from None
         v["initial_posture"] = post
         v["initial_activation"] = act
         return v
@@ -256,7 +257,7 @@ class PlantNode(Node):
             settings = self._read_settings(changes)
             if "preset" in changes and settings["preset"]:
                 self._load_preset_initial(settings["preset"])
-        except Exception as exc:  # every rejection carries its reason back to the caller
+        except (OSError, ValueError) as exc:  # every rejection carries its reason back (UserInputError, PresetError)
             return SetParametersResult(successful=False, reason=str(exc))
         self._settings = settings
         return SetParametersResult(successful=True)
@@ -290,7 +291,7 @@ class PlantNode(Node):
         try:
             model = load_model(s["model"] or None, muscle_set=s["muscle_set"])
         except (OSError, ValueError) as exc:
-            raise ValueError(f"model: {exc}") from exc
+            raise UserInputError(f"model: {exc}") from exc
         self._model = model
         from stance_sim.noise import NoiseChannel
 
@@ -457,7 +458,7 @@ class PlantNode(Node):
                 u = rc.reorder_by_name(msg.name, rc.as_numpy(msg.position), self._muscle_index,
                                        "excitation")
             if not np.isfinite(u).all():
-                raise ValueError("excitation: position contains NaN or inf")
+                raise UserInputError("excitation: position contains NaN or inf")
         except ValueError as exc:
             self._complain(f"rejected excitation for t = {k * self._per_ns * 1e-9:.4f} s: {exc}")
             return
@@ -557,7 +558,8 @@ class PlantNode(Node):
     def _srv_reset(self, _req, resp):
         try:
             self._reset_episode()
-        except Exception as exc:
+        except Exception as exc:  # answered to the caller and logged with its traceback
+            self.get_logger().error(f"reset failed: {exc}\n{traceback.format_exc()}")
             resp.success, resp.message = False, f"reset failed: {exc}"
             self.state = ENDED
             return resp

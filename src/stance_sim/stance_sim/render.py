@@ -141,8 +141,8 @@ def read_run(path: str | pathlib.Path, muscle_names: list[str] | None = None,
     try:
         reader = AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY))
         reader.open()
-    except Exception as exc:
-        raise RenderError(f"{bag}: cannot open the bag ({exc})") from None
+    except Exception as exc:  # any rosbags reader error, re-raised naming the bag
+        raise RenderError(f"{bag}: cannot open the bag ({type(exc).__name__}: {exc})") from exc
     try:
         conns = [c for c in reader.connections if c.topic in kind]
         for conn, _ts, raw in reader.messages(connections=conns):

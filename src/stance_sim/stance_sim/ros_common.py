@@ -10,6 +10,7 @@ import array
 import os
 import signal
 import sys
+import traceback
 from typing import Callable, Iterable, Sequence
 
 import numpy as np
@@ -20,14 +21,14 @@ import numpy as np
 def ensure_localhost_discovery() -> None:
     """Default the DDS discovery range to this machine (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST).
 
-    A value already set by the user is kept.
+    A value already set by the user is kept. Called by :func:`run_main` and by every other place
+    that initialises rclpy itself (before ``rclpy.init``, which reads it); importing this module
+    changes nothing.
     """
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 
 
-ensure_localhost_discovery()
-
-import rclpy  # noqa: E402  (after the environment default above)
+import rclpy  # noqa: E402
 from rclpy.qos import (  # noqa: E402
     DurabilityPolicy,
     HistoryPolicy,
@@ -37,6 +38,7 @@ from rclpy.qos import (  # noqa: E402
 
 # --- names (relative: a node in namespace /g1 uses /g1/stance/...; see stance_sim.contract) -----
 from stance_sim import contract as C  # noqa: E402
+from stance_sim.errors import UserInputError  # noqa: E402
 from stance_sim.contract import (  # noqa: E402,F401  (re-exported: the nodes' names)
     PELVIS_NAMES, SRV_RESET, SRV_START, SRV_STOP, STREAM_DEPTH, TOPIC_ACTIVATION, TOPIC_CLOCK,
     TOPIC_COM, TOPIC_COM_VELOCITY, TOPIC_COP, TOPIC_EXCITATION, TOPIC_FIBER_STATES, TOPIC_GRF_LEFT,
@@ -193,7 +195,8 @@ def run_main(make_node: Callable[[], object], args: list[str] | None = None,
 
     rclpy's own signal handlers are replaced by ones that only set a flag, checked between
     executor turns (≤ 0.1 s), so a signal never invalidates the context in the middle of a
-    callback. Bad parameters or input (ValueError/StanceError) exit with code 2 and one line.
+    callback. Bad parameters or input (:class:`stance_sim.errors.UserInputError`) exit with code 2
+    and one line; any other exception keeps its traceback.
 
     args: rclpy's argv (default ``sys.argv``: ``--ros-args`` remaps, ``-p`` parameters).
     executor: 'events' | 'single' (default ``STANCE_EXECUTOR``, else 'events').
@@ -229,24 +232,15 @@ def run_main(make_node: Callable[[], object], args: list[str] | None = None,
             on_signal(node, ex, lambda: signals["count"] > 1)
     except KeyboardInterrupt:
         pass
-    except Exception as exc:
-        if _is_user_error(exc):
-            print(f"error: {exc}", file=sys.stderr)
-            code = 2
-        else:
-            raise
+    except UserInputError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        code = 2
     finally:
         if node is not None and finish is not None:
             finish(node)
-        try:
-            ex.shutdown(timeout_sec=1.0)
-        except Exception:
-            pass
+        _shutdown_step(lambda: ex.shutdown(timeout_sec=1.0), "executor shutdown")
         if node is not None:
-            try:
-                node.destroy_node()
-            except Exception:
-                pass
+            _shutdown_step(node.destroy_node, "destroying the node")
         rclpy.try_shutdown()
         for sig, handler in previous.items():
             signal.signal(sig, handler)
@@ -257,11 +251,11 @@ def run_main(make_node: Callable[[], object], args: list[str] | None = None,
     return code
 
 
-def _is_user_error(exc: BaseException) -> bool:
-    if isinstance(exc, ValueError):
-        return True
+def _shutdown_step(step: Callable[[], object], what: str) -> None:
+    """Run one clean-up step of :func:`run_main`; a failure is reported with its traceback and
+    does not replace the run's own exit code or exception."""
     try:
-        from stance_sim.errors import StanceError
-    except ImportError:
-        return False
-    return isinstance(exc, StanceError)
+        step()
+    except Exception:  # reported, not hidden: clean-up goes on with the next step
+        print(f"warning: {what} failed:", file=sys.stderr)
+        traceback.print_exc()

@@ -17,7 +17,8 @@ import math
 import sys
 import time
 
-from stance_sim import ros_common  # noqa: F401  (sets the localhost discovery default)
+from stance_sim import ros_common
+from stance_sim.errors import UserInputError
 
 import rclpy
 from rclpy.node import Node
@@ -31,12 +32,12 @@ def get_message_class(type_name: str):
     if len(parts) == 2:
         parts = [parts[0], "msg", parts[1]]
     if len(parts) != 3 or not all(parts):
-        raise ValueError(f"message type: {type_name!r} is not 'package/msg/Type'")
+        raise UserInputError(f"message type: {type_name!r} is not 'package/msg/Type'")
     try:
         module = importlib.import_module(f"{parts[0]}.{parts[1]}")
         return getattr(module, parts[2])
     except (ImportError, AttributeError) as exc:
-        raise ValueError(f"message type: {type_name!r} cannot be imported ({exc})") from exc
+        raise UserInputError(f"message type: {type_name!r} cannot be imported ({exc})") from exc
 
 
 def message_to_dict(msg, max_array: int | None = None):
@@ -102,7 +103,7 @@ def wait_for_type(node: Node, topic: str, timeout: float, ex=None) -> str:
             if name == topic and types:
                 return types[0]
         if time.monotonic() > deadline:
-            raise ValueError(f"topic: {topic!r} not found within {timeout:g} s "
+            raise UserInputError(f"topic: {topic!r} not found within {timeout:g} s "
                              f"(ROS_DOMAIN_ID and discovery range must match the publisher)")
         if ex is None:
             rclpy.spin_once(node, timeout_sec=0.1)
@@ -115,7 +116,7 @@ class HzMeter:
 
     def __init__(self, window: int = 10000):
         if window < 2:
-            raise ValueError(f"window: must be ≥ 2 samples, got {window}")
+            raise UserInputError(f"window: must be ≥ 2 samples, got {window}")
         self.times: collections.deque[float] = collections.deque(maxlen=window)
         self.count = 0
 
