@@ -10,7 +10,6 @@ checkpoints. Defaults are the paper's values.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import datetime as _dt
 import json
 import math
@@ -21,8 +20,11 @@ from typing import Any
 import numpy as np
 
 from stance_sim.contract import MUSCLE_SETS
+from stance_sim.errors import UserInputError
 
+from .backends import CHOICES as BACKEND_CHOICES
 from .cma_loop import CmaSettings
+from .progress import Observer
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -34,7 +36,7 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--seed", type=int, default=1, help="CMA-ES seed (positive)")
     ap.add_argument("--workers", type=int, default=0, help="local worker processes (0 = direct mode)")
     ap.add_argument("--worker-timeout", type=float, default=600.0, help="s before a silent request is re-sent")
-    ap.add_argument("--backend", choices=("auto", "direct", "ros", "dask", "graph"), default="auto",
+    ap.add_argument("--backend", choices=BACKEND_CHOICES, default="auto",
                     help="where episodes run: auto = ros with --workers > 0, else direct; dask = "
                          "dask.distributed workers at --scheduler (optional extra); graph = live node "
                          "graphs driven through parameter and Trigger services (--graphs N)")
@@ -119,45 +121,10 @@ def _joint_arguments(ap: argparse.ArgumentParser) -> None:
                    help="only merge the run folder's joint_*_candidates.json into joint_pareto.md")
 
 
-@contextlib.contextmanager
 def _backend(args: argparse.Namespace):
-    from .evaluators import DirectBackend, PoolBackend
-    kind = args.backend if args.backend != "auto" else ("ros" if args.workers > 0 else "direct")
-    if args.scheduler and kind != "dask":
-        raise SystemExit("stance-optimize: --scheduler is for --backend dask")
-    if kind == "dask":
-        from .dask_backend import DaskBackend
-        try:
-            backend = DaskBackend(args.scheduler, model_path=args.model, nthread=args.nthread or 1,
-                                  local_workers=max(args.workers, 1))
-        except RuntimeError as exc:
-            raise SystemExit(f"stance-optimize: {exc}") from None
-        with backend:
-            backend.wait_for_workers(1, timeout=120)
-            yield backend
-        return
-    if kind == "graph":
-        from .graph_backend import GraphBackend, LocalGraphs
-        from stance_sim.model import load_model
-        if args.graphs < 1:
-            raise SystemExit(f"stance-optimize: --graphs must be >= 1, got {args.graphs}")
-        model = load_model(args.model, muscle_set=args.muscle_set)
-        params = {"muscle_set": args.muscle_set} if args.graph_controller == "neural" else {}
-        plant = {"muscle_set": args.muscle_set, **({"model": args.model} if args.model else {})}
-        with LocalGraphs(args.graphs, args.graph_controller, plant_params=plant, controller_params=params) as graphs, \
-                GraphBackend(graphs.namespaces, model, controller=args.graph_controller_node,
-                             alive=graphs.check) as backend:
-            yield backend
-        return
-    if kind == "direct":
-        yield DirectBackend(model_path=args.model, nthread=args.nthread)
-        return
-    # ros: --workers local processes (0: only workers started elsewhere on the ROS domain)
-    from .pool import LocalWorkers, WorkerPool
-    with LocalWorkers(max(args.workers, 0), kernels="episode", nthread=args.nthread or 1, model_path=args.model), \
-            WorkerPool(timeout=args.worker_timeout) as pool:
-        pool.wait_for_workers(max(args.workers, 1), timeout=120)
-        yield PoolBackend(pool)
+    """The backend of the parsed options (the registry in backends.py)."""
+    from .backends import BackendOptions, open_backend
+    return open_backend(args.backend, BackendOptions.from_args(args))
 
 
 def stage_posture(args: argparse.Namespace, run: pathlib.Path, model: Any) -> np.ndarray:
@@ -204,7 +171,8 @@ def stage_uff(args: argparse.Namespace, run: pathlib.Path, model: Any, backend: 
     print(f"{sum(c.stood for c in cands)} of {len(cands)} (P, D) points stood {args.uff_duration} s")
 
 
-def stage_gains(args: argparse.Namespace, run: pathlib.Path, model: Any, backend: Any) -> None:
+def stage_gains(args: argparse.Namespace, run: pathlib.Path, model: Any, backend: Any,
+                observer: Observer | None = None) -> None:
     from stance_controller.episode import EpisodeConfig
     from stance_controller.gains import gains_to_array, pd_pattern
     from . import gain_design as G
@@ -223,7 +191,7 @@ def stage_gains(args: argparse.Namespace, run: pathlib.Path, model: Any, backend
         label = f"{target:.2f}".replace(".", "p")
         prob = G.GainProblem(c.u_ff, c.posture, model.groups, args.seed_scale * gains_to_array(pd_pattern(c.P, c.D))[0], label)
         res, gains = G.design_gains(prob, ev, CmaSettings(args.popsize, sigma, args.max_iter, args.seed),
-                                    args.param, run, args.resume, not args.quiet)
+                                    args.param, run, args.resume, not args.quiet, observer=observer)
         extra: dict[str, Any] = {"u_ff_target": target, "P": c.P, "D": c.D, "parametrisation": args.param,
                                  "sigma0": sigma, "seed_scale": args.seed_scale, "episode_duration": args.duration,
                                  "u_ff_norm_reading": args.norm}
@@ -239,14 +207,31 @@ def stage_gains(args: argparse.Namespace, run: pathlib.Path, model: Any, backend
               f"{res.generations} generations -> {name}.yaml")
 
 
-def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else list(argv)
-    if argv[:1] == ["robustness"]:  # survival maps: their own options (robustness_cli.py)
-        from .robustness_cli import main as robustness_main
-        return robustness_main(argv[1:])
-    args = _parser().parse_args(argv)
+def stage_defaults(stage: str) -> argparse.Namespace:
+    """The options of ``stance-optimize STAGE`` with every default (what the node starts from)."""
+    return _parser().parse_args([stage])
+
+
+def option_actions() -> list[argparse.Action]:
+    """The parser's options (not the stage, not --help): one node parameter each (optimizer_node)."""
+    return [a for a in _parser()._actions if a.option_strings and a.dest != "help"]
+
+
+def run_folder(args: argparse.Namespace) -> pathlib.Path:
+    """The run folder of the options (created): ``--out``, else runs/<date>-<stage>."""
     run = pathlib.Path(args.out or f"runs/{_dt.date.today().isoformat()}-{args.stage}")
     run.mkdir(parents=True, exist_ok=True)
+    return run
+
+
+def run_stage(args: argparse.Namespace, observer: Observer | None = None) -> int:
+    """Run the stage of parsed options: the whole of ``stance-optimize``, and of the node's runs.
+
+    ``observer`` gets each generation's progress of the gains and joint stages (after its
+    checkpoint); a :class:`~.progress.StopRequested` it raises stops the run there (resume with
+    ``resume``). UserInputError on a bad option.
+    """
+    run = run_folder(args)
     from stance_sim.model import load_model
     model = load_model(args.model, muscle_set=args.muscle_set)
     if args.stage == "joint":
@@ -256,7 +241,7 @@ def main(argv: list[str] | None = None) -> int:
             return 0
         args.label = joint_label(args)
         with _backend(args) as backend:
-            run_joint_stage(args, run, model, backend)
+            run_joint_stage(args, run, model, backend, observer=observer)
         return 0
     if args.stage in ("posture", "all"):
         stage_posture(args, run, model)
@@ -265,8 +250,20 @@ def main(argv: list[str] | None = None) -> int:
             if args.stage in ("uff", "all"):
                 stage_uff(args, run, model, backend)
             if args.stage in ("gains", "all"):
-                stage_gains(args, run, model, backend)
+                stage_gains(args, run, model, backend, observer=observer)
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["robustness"]:  # survival maps: their own options (robustness_cli.py)
+        from .robustness_cli import main as robustness_main
+        return robustness_main(argv[1:])
+    args = _parser().parse_args(argv)
+    try:
+        return run_stage(args)
+    except UserInputError as exc:
+        raise SystemExit(f"stance-optimize: {exc}") from None
 
 
 if __name__ == "__main__":

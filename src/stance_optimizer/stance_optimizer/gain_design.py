@@ -24,7 +24,7 @@ import numpy as np
 from stance_controller.episode import CLAMP, W_FAIL, W_STABILITY, episode_cost
 
 from .cma_loop import CmaResult, CmaSettings, Evaluation, run_cma
-from .progress import Progress
+from .progress import Observer, Progress
 #: smallest seed gain in the log parametrisation (a zero seed could never move)
 LOG_FLOOR = 1e-3
 
@@ -113,16 +113,18 @@ def gain_objective(problem: GainProblem, episodes: Callable[[Any], Any], param: 
 def design_gains(problem: GainProblem, episodes: Callable[[Any], Any], settings: CmaSettings,
                  parametrisation: str = "log", run_dir: str | pathlib.Path | None = None,
                  resume: bool = False, progress: bool = True,
-                 spec_builder: Callable[[GainProblem, np.ndarray], Any] = make_spec) -> tuple[CmaResult, np.ndarray]:
+                 spec_builder: Callable[[GainProblem, np.ndarray], Any] = make_spec,
+                 observer: Observer | None = None) -> tuple[CmaResult, np.ndarray]:
     """Run CMA-ES for one problem; checkpoint ``run_dir/gains_<label>.pkl`` every generation.
 
-    Returns the CMA result and the best gains (18,).
+    Returns the CMA result and the best gains (18,). ``observer`` gets every generation's progress
+    (after its checkpoint); a :class:`~.progress.StopRequested` it raises ends the run there.
     """
     param = Parametrisation(parametrisation, problem.seed_gains)
     if param.bounds() is not None and settings.bounds is None:
         settings = dataclasses.replace(settings, bounds=param.bounds())
     ck = pathlib.Path(run_dir) / f"gains_{problem.label}.pkl" if run_dir is not None else None
-    prog = Progress(f"gains[{problem.label}] generation", settings.max_iter, enabled=progress)
+    prog = Progress(f"gains[{problem.label}] generation", settings.max_iter, enabled=progress, observer=observer)
     res = run_cma(gain_objective(problem, episodes, param, spec_builder), param.x0(), settings,
                   checkpoint_path=ck, resume=resume, progress=prog,
                   metadata={"label": problem.label, "parametrisation": parametrisation})

@@ -64,7 +64,9 @@ def settings_from_args(args: argparse.Namespace, channel_fields: dict | None = N
         raise SystemExit(f"stance-optimize joint: {exc}") from None
 
 
-def run_joint_stage(args: argparse.Namespace, run: pathlib.Path, model: Any, backend: Any) -> None:
+def run_joint_stage(args: argparse.Namespace, run: pathlib.Path, model: Any, backend: Any,
+                    observer: Any = None) -> None:
+    """The joint design of parsed options into ``run``; ``observer``: see joint_design.run_joint."""
     from stance_controller.preset import load_preset
     from stance_sim.errors import PresetError
     from . import joint_design as JD
@@ -85,9 +87,9 @@ def run_joint_stage(args: argparse.Namespace, run: pathlib.Path, model: Any, bac
     problem = JD.JointProblem.from_preset(preset, model, label=args.label, emg_ranges=ranges)
     res = JD.run_joint(problem, lambda cfg: EpisodeEvaluator(backend, cfg, args.muscle_set), settings, run,
                        args.resume, not args.quiet,
-                       None if args.wall_budget is None else 60.0 * args.wall_budget)
+                       None if args.wall_budget is None else 60.0 * args.wall_budget, observer=observer)
     if not res.complete:
-        print(f"stopped after {res.wall_s / 60:.1f} min (wall budget); rerun the same command with --resume")
+        print(f"stopped after {res.wall_s / 60:.1f} min; rerun the same command with --resume")
         return
     stage_walls = [float(sum(r.wall_s for r in s.history)) for s in res.stages]
     meta = {"label": args.label, "seed_preset": str(args.seed_preset), "seed": args.seed, "popsize": args.popsize,

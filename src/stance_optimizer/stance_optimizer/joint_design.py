@@ -61,7 +61,7 @@ from stance_controller.episode import CLAMP, W_FAIL, W_STABILITY, episode_cost
 from . import checkpoint as ckpt
 from .cma_loop import CmaResult, CmaSettings, Evaluation, GenerationRecord, run_cma
 from .gain_design import LOG_FLOOR
-from .progress import Progress
+from .progress import Observer, Progress, StopRequested
 
 N_PAIRS, N_GAINS = 35, 18
 N_X = N_PAIRS + N_GAINS
@@ -506,11 +506,14 @@ def stage_path(run_dir: pathlib.Path, label: str, k: int) -> pathlib.Path:
 
 def run_joint(problem: JointProblem, make_episodes: Callable[[Any], Callable[[Any], Any]],
               settings: JointSettings, run_dir: str | pathlib.Path | None = None, resume: bool = False,
-              progress: bool = True, wall_budget_s: float | None = None) -> JointResult:
+              progress: bool = True, wall_budget_s: float | None = None,
+              observer: Observer | None = None) -> JointResult:
     """Run the curriculum and the validation; ``make_episodes(EpisodeConfig)`` gives the episode runner.
 
     With ``wall_budget_s`` the run stops after the first generation (or validation batch) that
     ends past the budget and returns ``complete=False``; ``resume=True`` continues from there.
+    ``observer`` gets every generation's progress (after its checkpoint); a
+    :class:`~.progress.StopRequested` it raises stops the run the same way.
     """
     t_start = time.monotonic()
     run = pathlib.Path(run_dir) if run_dir is not None else None
@@ -538,7 +541,7 @@ def run_joint(problem: JointProblem, make_episodes: Callable[[Any], Callable[[An
             cma_settings = CmaSettings(popsize=settings.popsize, sigma0=st.sigma0, max_iter=int(st.generations),
                                        seed=settings.seed, bounds=param.bounds(), extra_options={"CMA_stds": stds})
             prog = Progress(f"joint[{problem.label}] stage {k + 1}/{len(settings.stages)} ({duration:g} s) generation",
-                            int(st.generations), enabled=progress)
+                            int(st.generations), enabled=progress, observer=observer)
             res = run_cma(joint_objective(problem, make_episodes(episode_config(duration, settings.channel_fields)),
                                           param, settings), x0,
                           cma_settings, checkpoint_path=stage_path(run, problem.label, k) if run else None,
@@ -553,7 +556,7 @@ def run_joint(problem: JointProblem, make_episodes: Callable[[Any], Callable[[An
         vpath = run / f"joint_{problem.label}_validation.pkl" if run else None
         validation = _validate(problem, make_episodes, picks, settings.validate, vpath, resume, progress,
                                settings.channel_fields)
-    except WallBudgetReached as exc:
+    except (WallBudgetReached, StopRequested) as exc:
         if progress:
             print(f"joint[{problem.label}]: {exc}; continue with --resume", flush=True)
         return JointResult(results, [], False, time.monotonic() - t_start)

@@ -1,9 +1,20 @@
-"""Terminal progress lines for long stages (generation, best J, episodes/s, ETA)."""
+"""Progress of long stages (generation, best J, episodes/s, ETA): terminal lines, and an
+optional observer that gets each update as data (the stance-optimizer node publishes it and
+stops a run through it)."""
 from __future__ import annotations
 
 import sys
 import time
-from typing import TextIO
+from typing import Any, Callable, TextIO
+
+#: Called with each update: label, unit, total, episodes_per_s, eta_s (s; NaN unknown), elapsed_s,
+#: and the stage's own fields (e.g. "best J", "gen J", "best T_fail").
+Observer = Callable[[dict[str, Any]], None]
+
+
+class StopRequested(Exception):
+    """Raised by an observer to end a run after the update of a finished unit: the optimizer loops
+    checkpoint a generation before reporting it, so the run resumes from there (``--resume``)."""
 
 
 def format_eta(seconds: float) -> str:
@@ -22,7 +33,8 @@ class Progress:
     """
 
     def __init__(self, label: str, total: int | None, stream: TextIO | None = None,
-                 enabled: bool = True) -> None:
+                 enabled: bool = True, observer: Observer | None = None) -> None:
+        self.observer = observer
         self.label = label
         self.total = total
         self.stream = stream if stream is not None else sys.stderr
@@ -50,4 +62,7 @@ class Progress:
         line = " | ".join(parts)
         if self.enabled:
             print(line, file=self.stream, flush=True)
+        if self.observer is not None:
+            self.observer({"label": self.label, "unit": unit, "total": self.total, "episodes_per_s": eps,
+                           "eta_s": eta, "elapsed_s": elapsed, **fields})
         return line

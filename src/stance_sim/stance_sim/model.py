@@ -37,7 +37,7 @@ def model_dir() -> pathlib.Path:
     try:
         from ament_index_python.packages import get_package_share_directory  # type: ignore
         candidates.append(pathlib.Path(get_package_share_directory("stance_sim")) / "models")
-    except (ImportError, LookupError, ValueError):  # no ament index, or stance_sim not in it
+    except (ImportError, LookupError, OSError):  # no ament index (OSError: AMENT_PREFIX_PATH unset), or stance_sim not in it
         pass
     import sys
     candidates.append(pathlib.Path(sys.prefix) / "share" / "stance_sim" / "models")
