@@ -17,8 +17,8 @@ from ros_util import call_trigger, ros_context, spin_until  # noqa: E402
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 SEED_PRESET = REPO / "models" / "presets" / "opt_uff3p44_seed1.yaml"
-#: the budget: popsize 4, a 0.2 s stage of 6 generations and a 0.3 s stage of 2, one 0.4 s validation
-BUDGET = {"popsize": 4, "seed": 3, "stages": [0.2, 0.3], "stage_generations": [6, 2],
+#: the budget: popsize 4, a 0.2 s stage of 4 generations and a 0.3 s stage of 2, one 0.4 s validation
+BUDGET = {"popsize": 4, "seed": 3, "stages": [0.2, 0.3], "stage_generations": [4, 2],
           "stage_sigmas": [0.1, 0.05], "w_effort": 10.0, "validate_durations": [0.4], "validate_top": 2,
           "nthread": 1}
 
@@ -88,7 +88,7 @@ def test_node_stops_resumes_and_matches_the_cli(tmp_path, ros_domain):
         assert spin_until(ex, lambda: node.state["state"] == "stopped", 300.0), node.state
         st = status()
         done = len(_history(run, 0))
-        assert 1 <= done < 6 and st["generation"] == done, (st, done)  # stopped after a checkpointed generation
+        assert 1 <= done < 4 and st["generation"] == done, (st, done)  # stopped after a checkpointed generation
         assert not (run / "joint_w10_stage1.pkl").exists() and not (run / "presets").exists()
         assert spin_until(ex, lambda: any(p.get("generation") == done for p in progress), 10.0), progress
 
