@@ -180,6 +180,15 @@ def test_worker_optimizer_graph_nodes(ros_domain):
 
 
 
+def test_optimizer_node(ros_domain):
+    from stance_optimizer.optimizer_node import OptimizerNode
+
+    with ros_context(ros_domain) as (ctx, ex):
+        node = OptimizerNode(context=ctx)
+        ex.add_node(node)
+        _check(node, ex, "stance_optimizer")
+
+
 def test_graph_backend_node(ros_domain):
     """The optimizer's graph client, on a graph in the root namespace: its subscription is in the
     tables (its clients are other nodes' services, listed there with it as the client)."""

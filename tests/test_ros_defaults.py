@@ -59,7 +59,8 @@ def test_every_node_entry_point_goes_through_run_main():
                "stance_controller/stance_controller/pd_node.py",
                "stance_eval/stance_eval/recorder_node.py", "stance_eval/stance_eval/replay.py",
                "stance_eval/stance_eval/evaluator_node.py",
-               "stance_optimizer/stance_optimizer/worker_node.py"]
+               "stance_optimizer/stance_optimizer/worker_node.py",
+               "stance_optimizer/stance_optimizer/optimizer_node.py"]
     for rel in modules:
         fn = _mains(REPO / "src" / rel)
         assert fn is not None, rel
