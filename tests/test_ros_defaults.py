@@ -85,3 +85,36 @@ def test_run_main_sets_localhost_and_exits_2_on_bad_parameters(ros_domain, monke
     text = p.communicate(timeout=60)[0]
     assert p.returncode == 2 and "tendon: must be one of 'compliant', 'rigid'" in text, text
     assert time.monotonic() - t0 < 60
+
+
+def test_importing_the_nodes_leaves_the_environment_alone():
+    """The LOCALHOST default is set by run_main (or before an rclpy.init), never by an import."""
+    import os
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k != "ROS_AUTOMATIC_DISCOVERY_RANGE"}
+    code = ("import os; import stance_sim.ros_common, stance_sim.plant_node, stance_sim.topic_tool, "
+            "stance_controller.controller_node, stance_controller.pd_node, stance_optimizer.optimizer_node, "
+            "stance_optimizer.pool, stance_eval.recorder_node; "
+            "print('RANGE', os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE'))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, env=env)
+    assert out.returncode == 0 and "RANGE None" in out.stdout, (out.stdout, out.stderr)
+
+
+@pytest.mark.parametrize("raised, code, traceback", [("UserInputError('popsize: must be >= 2')", 2, False),
+                                                     ("ValueError('a bug')", 1, True)])
+def test_run_main_one_line_only_for_user_input(ros_domain, raised, code, traceback):
+    """Bad user input: one line, exit 2; any other error (a ValueError of the program included)
+    keeps its traceback."""
+    import subprocess
+    import sys
+
+    src = ("import sys; from stance_sim import ros_common as rc; from stance_sim.errors import UserInputError\n"
+           f"def make():\n    raise {raised}\n"
+           "sys.exit(rc.run_main(make, ['x']))")
+    out = subprocess.run([sys.executable, "-c", src], capture_output=True, text=True, timeout=60)
+    assert out.returncode == code, out.stderr
+    assert ("Traceback" in out.stderr) is traceback, out.stderr
+    if not traceback:
+        assert out.stderr.strip() == "error: popsize: must be >= 2", out.stderr
