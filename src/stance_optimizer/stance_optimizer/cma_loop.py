@@ -19,6 +19,8 @@ from typing import Any, Callable
 import cma
 import numpy as np
 
+from stance_sim.errors import UserInputError
+
 from . import checkpoint as ckpt
 from .progress import Progress
 
@@ -46,13 +48,13 @@ class CmaSettings:
 
     def options(self) -> dict[str, Any]:
         if self.popsize < 2:
-            raise ValueError(f"popsize must be >= 2, got {self.popsize}")
+            raise UserInputError(f"popsize must be >= 2, got {self.popsize}")
         if not self.sigma0 > 0:
-            raise ValueError(f"sigma0 must be > 0, got {self.sigma0}")
+            raise UserInputError(f"sigma0 must be > 0, got {self.sigma0}")
         if self.max_iter < 1:
-            raise ValueError(f"max_iter must be >= 1, got {self.max_iter}")
+            raise UserInputError(f"max_iter must be >= 1, got {self.max_iter}")
         if int(self.seed) <= 0:
-            raise ValueError(f"seed must be a positive integer (pycma treats 0 as 'random'), got {self.seed}")
+            raise UserInputError(f"seed must be a positive integer (pycma treats 0 as 'random'), got {self.seed}")
         opts: dict[str, Any] = {"popsize": int(self.popsize), "maxiter": int(self.max_iter),
                                 "seed": int(self.seed), "verbose": -9, "verb_disp": 0,
                                 "verb_log": 0, "verb_filenameprefix": os.devnull}
@@ -141,14 +143,14 @@ def run_cma(evaluate: Callable[[np.ndarray], Evaluation | np.ndarray], x0: np.nd
     if resume and path is not None and path.exists():
         state = ckpt.load(path)
         if state.get("version") != CHECKPOINT_VERSION:
-            raise ValueError(f"checkpoint {path}: unsupported version {state.get('version')!r}")
+            raise UserInputError(f"checkpoint {path}: unsupported version {state.get('version')!r}")
         saved = state["settings"]
         for field in ("popsize", "seed", "sigma0"):
             if getattr(saved, field) != getattr(settings, field):
-                raise ValueError(f"checkpoint {path}: {field} = {getattr(saved, field)!r} but this run asks "
+                raise UserInputError(f"checkpoint {path}: {field} = {getattr(saved, field)!r} but this run asks "
                                  f"for {getattr(settings, field)!r}; resume with the original settings")
         if np.asarray(state["x0"]).shape != x0.shape:
-            raise ValueError(f"checkpoint {path}: x0 has dimension {np.asarray(state['x0']).size}, this run {x0.size}")
+            raise UserInputError(f"checkpoint {path}: x0 has dimension {np.asarray(state['x0']).size}, this run {x0.size}")
         es, rng = state["es"], _RngScope(state["rng"])
         if settings.max_iter != saved.max_iter:
             es.opts["maxiter"] = settings.max_iter
