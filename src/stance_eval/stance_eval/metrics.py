@@ -79,6 +79,17 @@ def window_mask(t: np.ndarray, window: tuple[float, float] | None = DEFAULT_WIND
     return mask, w
 
 
+def sample_rate(t: np.ndarray, rtol: float = 0.05) -> float:
+    """Sampling rate (Hz) of a uniformly sampled time array; raises if it is not uniform."""
+    t = _check_time(t)
+    d = np.diff(t)
+    dt = float(np.median(d))
+    if np.max(np.abs(d - dt)) > rtol * dt:
+        raise ValueError(f"t: not uniformly sampled (median dt {dt:g} s, spread "
+                         f"{d.min():g}–{d.max():g} s); resample first")
+    return 1.0 / dt
+
+
 def resample_uniform(t: np.ndarray, x: np.ndarray, rate: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Linear interpolation of x (T, ...) onto a uniform grid at ``rate`` Hz (default: 1/median dt)."""
     t = _check_time(t)
