@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from stance_sim.contract import (CHANNEL_DELAYS, CHANNEL_NAMES, CHANNEL_SIGNALS, FORCE_GAIN_NAMES, GAIN_GROUPS,
-                                 GAIN_NAMES, INTEGRAL_GAIN_NAMES)
+                                 GAIN_NAMES, INTEGRAL_GAIN_NAMES, PATHWAY_NAMES)
 from stance_sim.errors import PresetError
 from stance_sim.param_checks import (JOINT_NAMES, N_PAIRS, _delay, _mapping, check_at_least, check_named,
                                      check_period, check_seed, validate_channel, validate_gains, validate_posture,
@@ -229,8 +229,8 @@ _PRESET_PATHS = {"tau_fb": "delays.tau_fb", "tau_trans": "delays.tau_trans", "ob
                  "sensory_noise": "noise.sensory_noise", "sensory_velocity_noise": "noise.sensory_velocity_noise",
                  "noise_cutoff_hz": "noise.noise_cutoff_hz", "noise_seed": "noise.seed"}
 #: the optional pathway sections of a preset and their keys
-PATHWAY_SECTIONS: dict[str, tuple[str, ...]] = {"force_feedback": ("delay", "gains"), "integral": ("gains", "limit"),
-                                                 "command_filter": ("tau",)}
+#: each pathway section (contract.PATHWAY_NAMES order) and its keys
+PATHWAY_SECTIONS: dict[str, tuple[str, ...]] = dict(zip(PATHWAY_NAMES, (("delay", "gains"), ("gains", "limit"), ("tau",))))
 _PATHWAY_TYPES = {"force_feedback": ForceFeedbackParams, "integral": IntegralParams,
                   "command_filter": CommandFilterParams}
 

@@ -66,6 +66,12 @@ class Preset:
     #: keys, stance_sim.controller_params); absent = off
     pathways: dict[str, dict[str, Any]] = field(default_factory=dict)
 
+    def pathway(self, name: str) -> dict[str, Any]:
+        """The ``force_feedback``, ``integral`` or ``command_filter`` section, or its defaults (off)."""
+        if name not in PATHWAY_SECTIONS:
+            raise PresetError(f"pathway: {name!r} is not one of {tuple(PATHWAY_SECTIONS)}")
+        return getattr(self.params, name).section()
+
     @property
     def params(self) -> ControllerParams:
         """The controller parameter set of this preset (validated; gains-only: u_ff None)."""
