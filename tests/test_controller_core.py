@@ -168,7 +168,7 @@ def test_ticks_helper():
 def test_cores_do_not_import_rclpy():
     import subprocess
     import sys
-    code = ("import sys; import stance_controller.delay, stance_controller.gains, stance_controller.neural, "
+    code = ("import sys; import stance_controller.schedule, stance_controller.gains, stance_controller.neural, "
             "stance_controller.preset, stance_sim.contact, stance_sim.timing; "
             "print('rclpy' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60,

@@ -220,7 +220,7 @@ def test_pathways_travel_in_the_kernel_layouts(model):
     rows = K.pack_episode_rows(spec)
     assert rows.shape == (2, K.EPISODE_P_PATHWAYS)
     back = K.unpack_episode_rows(rows)
-    assert "channel_gains" not in back and np.array_equal(back["integral_gains"], ki)
+    assert not np.any(back["channel_gains"]) and np.array_equal(back["integral_gains"], ki)
     kw, _ = K.unpack_episode_header(K.pack_episode_header(cfg))
     assert (kw["force_delay"], kw["integral_limit"], kw["command_tau"]) == (0.03, 0.1, 0.02)
     res, _ = K.EpisodeKernel(nthread=1)(K.pack_episode_header(cfg), rows)

@@ -17,6 +17,7 @@ from stance_sim.errors import PresetError
 from stance_sim.contract import GAIN_GROUPS as GROUPS, GAIN_NAMES  # noqa: E402
 #: The 9 group gains of the force-feedback (kf) and integral (ki) pathways, GROUPS order.
 from stance_sim.contract import FORCE_GAIN_NAMES, INTEGRAL_GAIN_NAMES  # noqa: E402
+from stance_sim.controller_params import per_muscle  # noqa: E402
 #: Eq 12–14 scale of each group relative to the extensor gains (P, D).
 PATTERN_SCALE: dict[str, float] = {
     g: (0.2 if g == "biarticular" else 1.0 if g.endswith("_ext") else 0.5) for g in GROUPS
@@ -98,4 +99,4 @@ def expand_group_gains(values9: np.ndarray | Sequence[float], model) -> np.ndarr
         raise PresetError(f"group gains: expected {len(GROUPS)} values (one per group {GROUPS}), got shape {v.shape}")
     if not np.all(np.isfinite(v)):
         raise PresetError("group gains: non-finite values")
-    return v[..., group_indices(getattr(model, "groups", model))]
+    return per_muscle(v, getattr(model, "groups", model))

@@ -13,12 +13,11 @@ Episode row layout (P = 294, all SI, joint order ``stance_sim.model.JOINT_NAMES`
     [154:224] kp                          [224:294] kd
     [294:330] (optional, P = 330) vestibular then visual channel group gains (18 each, GAIN_NAMES
               order; stance_controller.channels)
-    [330:400] (optional, P = 470, with [294:330] zeros when there are no channel gains)
-              force-feedback gains kf per muscle;  [400:470] integral gains ki per muscle (1/s)
-              (an all-zero block unpacks as None: the pathway off)
+    [330:400] (optional, P = 470, with [294:330] present) force-feedback gains kf per muscle
+    [400:470] integral gains ki per muscle (1/s); a P = 294 or 330 row reads as no such pathway
 
-Episode header layout (H = 28; the 19- and 25-value headers of earlier releases read as default
-channels and pathways): duration s, dt s, control_period s, tau_fb s, tau_trans s,
+Episode header layout (H = 28; a 19- or 25-value header of earlier releases reads as default channels
+and pathways): duration s, dt s, control_period s, tau_fb s, tau_trans s,
 tendon (0 = compliant, 1 = rigid), window t1 s (nan = none), window t2 s, stop_on_failure (0/1),
 model muscle set (0 = gait2392, 1 = toy), failure spheres (−1 = the plant's default heel and toe
 spheres; otherwise a bit mask over the model's sphere order, 0 = none: only the CoM event),
@@ -39,7 +38,10 @@ window, computed from the episode's CoM/CoP trace where it runs: cop_p2p_mm, rms
 mvelo_mm_s, mfreq_hz, f95_hz, low_frac, range_ratio (nan for a row that fell). The failure reasons
 (strings, '' while standing) travel beside the array (see :mod:`stance_optimizer.ros_wire`).
 
-A kernel returns either the result array or ``(array, per-row strings)``.
+A kernel returns either the result array or ``(array, per-row strings)``. One controller
+parameter set (``stance_sim.controller_params.ControllerParams``) becomes a row with
+:func:`to_kernel_row` and its header fields with :func:`to_kernel_header`; :func:`from_kernel_row`
+reads it back (u_ff equal within each pair, gains within each group, or ValueError).
 """
 from __future__ import annotations
 
@@ -56,10 +58,11 @@ EPISODE_P = 2 * N_JOINTS + 4 * N_MUSCLES
 #: row width with the 36 vestibular/visual channel gains appended
 N_CHANNEL_GAINS = 36
 EPISODE_P_CHANNELS = EPISODE_P + N_CHANNEL_GAINS
-#: row width with the force-feedback and integral gains (70 each) after the channel gains
+#: row width with the per-muscle force-feedback and integral gains appended (after the channel gains)
 EPISODE_P_PATHWAYS = EPISODE_P_CHANNELS + 2 * N_MUSCLES
 EPISODE_H = 28
-_EPISODE_H_V1, _EPISODE_H_V2 = 19, 25
+_EPISODE_H_V1 = 19
+_EPISODE_H_V2 = 25
 #: header with the sway block request appended ([28] flag, [29:31] window t1, t2 s)
 EPISODE_H_SWAY = EPISODE_H + 3
 #: EpisodeConfig fields carried in header[12:19] as plain floats (seed and mode are coded)
@@ -67,11 +70,8 @@ _NOISE_FIELDS = ("sensory_noise", "sensory_velocity_noise", "motor_noise")
 #: EpisodeConfig fields of the channels, header[19:25]
 _CHANNEL_FIELDS = ("vestibular_delay", "visual_delay", "vestibular_noise", "vestibular_rate_noise", "visual_noise",
                    "visual_velocity_noise")
-#: EpisodeConfig fields of the force-feedback, integral and command-filter pathways, header[25:28]
+#: EpisodeConfig fields of the pathways, header[25:28]
 _PATHWAY_FIELDS = ("force_delay", "integral_limit", "command_tau")
-_PATHWAY_DEFAULTS = {"force_delay": 0.04, "integral_limit": 0.2, "command_tau": 0.0}
-#: the EpisodeSpec fields of the pathways' per-muscle gains, rows [330:400] and [400:470]
-_PATHWAY_GAINS = ("force_gains", "integral_gains")
 EPISODE_R = 4 + N_MUSCLES + N_JOINTS
 #: result width with the sway block (stance_optimizer.trace_measures.COLUMNS) appended
 N_SWAY = 8
@@ -81,7 +81,7 @@ from stance_sim.contract import MUSCLE_SETS, TENDONS  # noqa: E402  (header code
 
 def pack_episode_rows(spec: Any) -> np.ndarray:
     """Pack an ``EpisodeSpec`` (B rows) into a (B, 294) float array ((B, 330) with channel gains,
-    (B, 470) with force-feedback or integral gains)."""
+    (B, 470) with force-feedback or integral gains: absent parts of these are zeros)."""
     parts = [np.atleast_2d(np.asarray(getattr(spec, name), dtype=float)) for name in
              ("initial_posture", "objective_posture", "initial_activation", "u_ff", "kp", "kd")]
     widths = (N_JOINTS, N_JOINTS, N_MUSCLES, N_MUSCLES, N_MUSCLES, N_MUSCLES)
@@ -95,16 +95,16 @@ def pack_episode_rows(spec: Any) -> np.ndarray:
         cg = np.atleast_2d(np.asarray(cg, dtype=float))
         if cg.shape != (b, N_CHANNEL_GAINS):
             raise ValueError(f"EpisodeSpec.channel_gains has shape {cg.shape}, expected ({b}, {N_CHANNEL_GAINS})")
-    pw = [getattr(spec, name, None) for name in _PATHWAY_GAINS]
-    if any(g is not None for g in pw):
-        parts.append(np.zeros((b, N_CHANNEL_GAINS)) if cg is None else cg)
-        for name, g in zip(_PATHWAY_GAINS, pw):
-            g = np.zeros((b, N_MUSCLES)) if g is None else np.atleast_2d(np.asarray(g, dtype=float))
-            if g.shape != (b, N_MUSCLES):
-                raise ValueError(f"EpisodeSpec.{name} has shape {g.shape}, expected ({b}, {N_MUSCLES})")
-            parts.append(g)
-    elif cg is not None:
         parts.append(cg)
+    pathways = [getattr(spec, n, None) for n in ("force_gains", "integral_gains")]
+    if any(a is not None for a in pathways):
+        if cg is None:
+            parts.append(np.zeros((b, N_CHANNEL_GAINS)))
+        for name, a in zip(("force_gains", "integral_gains"), pathways):
+            a = np.zeros((b, N_MUSCLES)) if a is None else np.atleast_2d(np.asarray(a, dtype=float))
+            if a.shape != (b, N_MUSCLES):
+                raise ValueError(f"EpisodeSpec.{name} has shape {a.shape}, expected ({b}, {N_MUSCLES})")
+            parts.append(a)
     return np.concatenate(parts, axis=1)
 
 
@@ -118,13 +118,11 @@ def unpack_episode_rows(rows: np.ndarray) -> dict[str, np.ndarray]:
     o = [0, j, 2 * j, 2 * j + m, 2 * j + 2 * m, 2 * j + 3 * m, 2 * j + 4 * m]
     names = ("initial_posture", "objective_posture", "initial_activation", "u_ff", "kp", "kd")
     out = {n: rows[:, o[i]:o[i + 1]].copy() for i, n in enumerate(names)}
-    if rows.shape[1] == EPISODE_P_CHANNELS:
-        out["channel_gains"] = rows[:, EPISODE_P:].copy()
+    if rows.shape[1] >= EPISODE_P_CHANNELS:
+        out["channel_gains"] = rows[:, EPISODE_P:EPISODE_P_CHANNELS].copy()
     if rows.shape[1] == EPISODE_P_PATHWAYS:
-        blocks = {"channel_gains": rows[:, EPISODE_P:EPISODE_P_CHANNELS],
-                  "force_gains": rows[:, EPISODE_P_CHANNELS:EPISODE_P_CHANNELS + m],
-                  "integral_gains": rows[:, EPISODE_P_CHANNELS + m:]}
-        out.update({k: v.copy() for k, v in blocks.items() if np.any(v != 0)})
+        out["force_gains"] = rows[:, EPISODE_P_CHANNELS:EPISODE_P_CHANNELS + m].copy()
+        out["integral_gains"] = rows[:, EPISODE_P_CHANNELS + m:].copy()
     return out
 
 
@@ -181,7 +179,6 @@ def pack_episode_header(config: Any, muscle_set: str = "gait2392", sphere_names:
         if not (0.0 <= s1 < s2 <= config.duration):
             raise ValueError(f"sway_window {sway_window} must satisfy 0 <= t1 < t2 <= duration ({config.duration} s)")
         sway = [1.0, s1, s2]
-    pathways = [float(getattr(config, n, _PATHWAY_DEFAULTS[n])) for n in _PATHWAY_FIELDS]
     return np.array([config.duration, config.dt, config.control_period, config.tau_fb, config.tau_trans,
                      TENDONS.index(config.tendon), t1, t2, float(bool(config.stop_on_failure)),
                      MUSCLE_SETS.index(muscle_set),
@@ -190,7 +187,8 @@ def pack_episode_header(config: Any, muscle_set: str = "gait2392", sphere_names:
                      float(getattr(config, "strength", 1.0)), -1.0 if seed is None else float(seed),
                      *(float(getattr(config, n, 0.0)) for n in _NOISE_FIELDS), float(MOTOR_MODES.index(mode)),
                      float(getattr(config, "noise_cutoff_hz", 0.0)),
-                     *(float(getattr(config, n)) for n in _CHANNEL_FIELDS), *pathways, *sway], dtype=float)
+                     *(float(getattr(config, n)) for n in _CHANNEL_FIELDS),
+                     *(float(getattr(config, n)) for n in _PATHWAY_FIELDS), *sway], dtype=float)
 
 
 def unpack_episode_header(header: np.ndarray) -> tuple[dict[str, Any], str]:
@@ -201,7 +199,7 @@ def unpack_episode_header(header: np.ndarray) -> tuple[dict[str, Any], str]:
     """
     from stance_sim.noise import MOTOR_MODES
     h = np.asarray(header, dtype=float)
-    if h.shape not in ((EPISODE_H,), (_EPISODE_H_V1,), (_EPISODE_H_V2,), (EPISODE_H_SWAY,)):
+    if h.shape not in ((EPISODE_H,), (_EPISODE_H_V2,), (_EPISODE_H_V1,), (EPISODE_H_SWAY,)):
         raise ValueError(f"episode header has shape {h.shape}, expected ({EPISODE_H},) or ({EPISODE_H_SWAY},)")
     window = None if math.isnan(h[6]) else (float(h[6]), float(h[7]))
     kw = dict(duration=float(h[0]), dt=float(h[1]), control_period=float(h[2]), tau_fb=float(h[3]),
@@ -268,6 +266,82 @@ def unpack_episode_results(res: np.ndarray, reasons: list[str] | None = None) ->
     return EpisodeRows(res[:, 0].copy(), list(reasons), res[:, 2].copy(), res[:, 3].copy(),
                        res[:, 4:4 + N_MUSCLES].copy(), res[:, 4 + N_MUSCLES:EPISODE_R].copy(),
                        res[:, EPISODE_R:].copy() if res.shape[1] == EPISODE_R_SWAY else None)
+
+
+def to_kernel_row(params: Any, model: Any, initial_posture: Any, initial_activation: Any = None) -> np.ndarray:
+    """The (P,) episode row of one ``ControllerParams`` on ``model``: its u_ff, kp, kd expanded per
+    muscle, the initial posture (7,) rad and activation (M,) (default: u_ff per muscle, as a preset
+    starts); channel and pathway columns only when they are active (P = 294, 330 or 470)."""
+    from stance_sim.controller_params import to_episode
+
+    spec, _ = to_episode(params, model)
+    act = spec["u_ff"] if initial_activation is None else initial_activation
+    fields = {k: None if v is None else np.asarray(v, dtype=float)[None] for k, v in spec.items()}
+    row = dataclasses.make_dataclass("Row", list(fields) + ["initial_posture", "initial_activation"])(
+        **fields, initial_posture=np.asarray(initial_posture, dtype=float)[None],
+        initial_activation=np.asarray(act, dtype=float)[None])
+    return pack_episode_rows(row)[0]
+
+
+def to_kernel_header(params: Any, muscle_set: str = "gait2392", sphere_names: Any = None, **episode: Any) -> np.ndarray:
+    """The (28,) header of an episode of ``params``: its EpisodeConfig controller fields plus
+    ``episode`` (the other EpisodeConfig fields: duration, dt, tendon, …)."""
+    from stance_controller.episode import EpisodeConfig
+    from stance_sim.controller_params import episode_config_fields
+
+    return pack_episode_header(EpisodeConfig(**episode_config_fields(params), **episode), muscle_set, sphere_names)
+
+
+def _collapse(values: np.ndarray, index: np.ndarray, n: int, what: str) -> np.ndarray:
+    """(n,) the value of each group from (M,) per-muscle values and each muscle's group index;
+    ValueError naming ``what`` unless every muscle of a group has the same value."""
+    first = np.array([int(np.flatnonzero(index == g)[0]) for g in range(n)])
+    out = values[first]
+    if not np.array_equal(out[index], values):
+        raise ValueError(what)
+    return out
+
+
+def from_kernel_row(row: np.ndarray, header: np.ndarray, model: Any) -> tuple[Any, np.ndarray, np.ndarray]:
+    """(ControllerParams, initial posture (7,) rad, initial activation (M,)) of one episode row and
+    its header; ValueError when u_ff differs within a left/right pair or a gain within its group
+    (the controller's parameters are per pair and per group)."""
+    from stance_controller.episode import EpisodeConfig
+    from stance_sim.contract import CHANNEL_SIGNALS, FORCE_GAIN_NAMES, GAIN_GROUPS, GAIN_NAMES, INTEGRAL_GAIN_NAMES
+    from stance_sim.controller_params import (ChannelParams, CommandFilterParams, ControllerParams,
+                                              ForceFeedbackParams, IntegralParams)
+    from stance_sim.param_checks import JOINT_NAMES
+
+    f = {k: v[0] for k, v in unpack_episode_rows(np.asarray(row, dtype=float)[None]).items()}
+    kw, _ = unpack_episode_header(header)
+    kw.pop("failure_spheres_code")
+    cfg = EpisodeConfig(**kw)
+    gi = np.array([GAIN_GROUPS.index(g) for g in model.groups])
+    n_groups = len(GAIN_GROUPS)
+    pairs = _collapse(f["u_ff"], np.asarray(model.pair_index), len(model.pair_names),
+                      "u_ff must be equal within each left/right pair and kp, kd within each gain group "
+                      "(the controller's parameters)")
+    gains = np.empty(len(GAIN_NAMES))
+    for j, name in ((0, "kp"), (1, "kd")):
+        gains[j::2] = _collapse(f[name], gi, n_groups, f"{name} must be equal within each gain group")
+    cg = f.get("channel_gains", np.zeros(N_CHANNEL_GAINS))
+    kf, ki = (_collapse(f[n], gi, n_groups, f"{n} must be equal within each gain group") if n in f
+              else np.zeros(n_groups) for n in ("force_gains", "integral_gains"))
+    noise = {"vestibular": (cfg.vestibular_noise, cfg.vestibular_rate_noise),
+             "visual": (cfg.visual_noise, cfg.visual_velocity_noise)}
+    channels = {name: ChannelParams(name, delay=d, gains=dict(zip(GAIN_NAMES, cg[18 * i:18 * (i + 1)])),
+                                    noise=dict(zip(CHANNEL_SIGNALS[name], noise[name])))
+                for i, (name, d) in enumerate((("vestibular", cfg.vestibular_delay), ("visual", cfg.visual_delay)))}
+    params = ControllerParams(
+        u_ff=dict(zip(model.pair_names, pairs)), gains=dict(zip(GAIN_NAMES, gains)),
+        objective_posture=dict(zip(JOINT_NAMES, f["objective_posture"])), tau_fb=cfg.tau_fb,
+        tau_trans=cfg.tau_trans, control_period=cfg.control_period, sensory_noise=cfg.sensory_noise,
+        sensory_velocity_noise=cfg.sensory_velocity_noise, noise_cutoff_hz=cfg.noise_cutoff_hz,
+        noise_seed=0 if cfg.seed is None else cfg.seed, **channels,
+        force_feedback=ForceFeedbackParams(cfg.force_delay, dict(zip(FORCE_GAIN_NAMES, kf))),
+        integral=IntegralParams(dict(zip(INTEGRAL_GAIN_NAMES, ki)), cfg.integral_limit),
+        command_filter=CommandFilterParams(cfg.command_tau))
+    return params, f["initial_posture"], f["initial_activation"]
 
 
 class EpisodeKernel:

@@ -21,6 +21,8 @@ from importlib import resources
 import numpy as np
 import yaml
 
+from .errors import UserInputError
+
 EMG_RANGES_FILE = "emg_ranges.yaml"
 """The shipped range file, in ``stance_sim/data``."""
 
@@ -38,7 +40,7 @@ MODEL_MUSCLE: dict[str, str] = {
 """Measured muscle → model muscle base name (append _r / _l)."""
 
 
-class EmgRangeError(ValueError):
+class EmgRangeError(UserInputError):
     """A range file that cannot be read or has a malformed entry (the message names file and field)."""
 
 
