@@ -24,7 +24,7 @@ from stance_optimizer.robust_design import (SWAY_CAP, RobustSettings, RobustStag
                                             robust_objective, run_robust)
 from stance_optimizer.robust_ensemble import (CORNERS, NINE_CELLS, Condition, NoiseProfile, aggregate,
                                               parse_aggregate, parse_condition, product_conditions, shortfall)
-from stance_optimizer.robust_param import RobustParametrisation, RobustSeed, check_pathway_fields
+from stance_optimizer.robust_param import RobustParametrisation, RobustSeed
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 CONDS = (parse_condition("1.0:0"), parse_condition("0.8:20"), parse_condition("0.9:10"))
@@ -131,25 +131,25 @@ def test_channel_scales_and_uff_block(model):
     np.testing.assert_allclose(u, seed.uff_pairs, rtol=1e-12)
 
 
-def test_pathway_blocks_need_their_episode_fields(model):
-    from stance_controller.episode import EpisodeConfig
+def test_pathway_blocks(model):
     seed = RobustSeed.from_preset(_preset(model), model)
-    have = "command_tau" in {f.name for f in dataclasses.fields(EpisodeConfig)}
-    if not have:
-        with pytest.raises(ValueError, match="EpisodeConfig.command_tau"):
-            RobustParametrisation(seed, pathways=("command_filter",))
-        with pytest.raises(ValueError, match="EpisodeSpec.integral_gains"):
-            check_pathway_fields(("integral",))
-        return
+    with pytest.raises(ValueError, match="pathways: unknown"):
+        RobustParametrisation(seed, pathways=("reflex",))
     p = RobustParametrisation(seed, pathways=("integral", "command_filter", "force_feedback"))
     assert p.n_x == 18 + 9 + 1 + 9
     c = p.decode(np.zeros((2, p.n_x)))
-    assert np.all(c.command_tau == 0.0) and np.all(c.spec.integral_gains == 0.0)
+    assert np.all(c.command_tau == 0.0) and np.all(c.spec.integral_gains == 0.0) and np.all(c.spec.force_gains == 0.0)
+    assert p.pathway_fields(0.0) == {"integral_limit": 0.2, "force_delay": 0.04, "command_tau": 0.0}
     x = np.zeros((1, p.n_x))
     x[0, 27] = 1.0
     x[0, 18] = -0.5
+    x[0, 28] = 2.0
     c = p.decode(x)
     assert c.command_tau[0] == pytest.approx(0.03) and c.values["ki"][0, 0] == pytest.approx(-1.0)
+    assert c.values["kf"][0, 0] == pytest.approx(0.4)
+    from stance_controller.gains import expand_group_gains
+    np.testing.assert_array_equal(c.spec.integral_gains[0], expand_group_gains(c.values["ki"][0], model))
+    np.testing.assert_array_equal(c.spec.force_gains[0], expand_group_gains(c.values["kf"][0], model))
 
 
 def test_sway_block_layout_and_old_layouts():

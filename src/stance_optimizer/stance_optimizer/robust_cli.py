@@ -226,7 +226,7 @@ def write_robust_preset(path: pathlib.Path, name: str, seed_preset: Any, param: 
     from stance_controller.channels import Channels
     from stance_controller.gains import GAIN_NAMES
     from stance_controller.preset import save_preset
-    from .robust_param import group_names
+    from stance_sim.contract import FORCE_GAIN_NAMES, INTEGRAL_GAIN_NAMES
     v = cand["values"]
     changes: dict[str, Any] = {"name": name, "gains": {n: float(g) for n, g in zip(GAIN_NAMES, v["gains"])}}
     if "u_ff" in v:
@@ -237,14 +237,12 @@ def write_robust_preset(path: pathlib.Path, name: str, seed_preset: Any, param: 
                                  visual=dataclasses.replace(ch.visual, gains=tuple(g[18:])))
         changes["channels"] = {k: s for k, s in ch.sections().items() if getattr(ch, k).active}
     if param.pathways:
-        if "pathways" not in {f.name for f in dataclasses.fields(seed_preset)}:
-            raise _fail("this build's presets have no pathway sections; cannot write the pathway values")
         paths = {k: dict(s) for k, s in (seed_preset.pathways or {}).items()}
         if "ki" in v:
-            paths["integral"] = {"gains": dict(zip(group_names("ki"), map(float, v["ki"]))),
+            paths["integral"] = {"gains": dict(zip(INTEGRAL_GAIN_NAMES, map(float, v["ki"]))),
                                  "limit": param.seed.integral_limit}
         if "kf" in v:
-            paths["force_feedback"] = {"gains": dict(zip(group_names("kf"), map(float, v["kf"]))),
+            paths["force_feedback"] = {"gains": dict(zip(FORCE_GAIN_NAMES, map(float, v["kf"]))),
                                        "delay": param.seed.force_delay}
         if "command_filter" in param.pathways:
             paths["command_filter"] = {"tau": float(v["command_tau"])}

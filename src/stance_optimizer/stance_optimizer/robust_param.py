@@ -15,8 +15,8 @@ Blocks of x, in this order (each optional block only when asked for):
 x = 0 is the seed controller: without the ``uff`` block its episodes are the seed preset's bit
 for bit (the logit map returns c_seed only to rounding). The pathway blocks use the fields of the
 integral, force_feedback and command_filter pathways (EpisodeSpec.integral_gains/force_gains,
-EpisodeConfig.integral_limit/force_delay/command_tau); a stage that asks for them on a code base
-without those fields stops with an error naming them.
+EpisodeConfig.integral_limit/force_delay/command_tau); the seed's pathway values come from its
+preset sections (``Preset.pathway``).
 """
 from __future__ import annotations
 
@@ -32,27 +32,6 @@ N_GAINS, N_GROUPS, N_PAIRS = 18, 9, 35
 #: search units of the pathway blocks: ki 1/s, τ s, kf dimensionless
 KI_UNIT, TAU_UNIT, KF_UNIT = 2.0, 0.03, 0.2
 PATHWAYS = ("integral", "command_filter", "force_feedback")
-#: the EpisodeSpec / EpisodeConfig fields each pathway needs
-PATHWAY_FIELDS = {"integral": (("EpisodeSpec", "integral_gains"), ("EpisodeConfig", "integral_limit")),
-                  "force_feedback": (("EpisodeSpec", "force_gains"), ("EpisodeConfig", "force_delay")),
-                  "command_filter": (("EpisodeConfig", "command_tau"),)}
-
-
-def group_names(prefix: str) -> tuple[str, ...]:
-    """('ki_lumbar_ext', …) for the nine groups in GAIN_GROUPS order."""
-    from stance_sim.contract import GAIN_GROUPS
-    return tuple(f"{prefix}_{g}" for g in GAIN_GROUPS)
-
-
-def check_pathway_fields(pathways: Sequence[str]) -> None:
-    """ValueError naming the missing fields when the episode code lacks a pathway's fields."""
-    from stance_controller.episode import EpisodeConfig, EpisodeSpec
-    classes = {"EpisodeSpec": EpisodeSpec, "EpisodeConfig": EpisodeConfig}
-    missing = [f"{c}.{f}" for p in pathways for c, f in PATHWAY_FIELDS[p]
-               if f not in {x.name for x in dataclasses.fields(classes[c])}]
-    if missing:
-        raise ValueError(f"pathways {list(pathways)}: the episode code has no {', '.join(missing)} "
-                         "(the integral/force_feedback/command_filter pathways are not in this build)")
 
 
 @dataclasses.dataclass
@@ -85,16 +64,16 @@ class RobustSeed:
             n.pop("seed", None)
             noise = NoiseProfile(**n, **{k: v for k, v in ch.items() if k.endswith("noise")})
         timing = Timing(float(preset.tau_fb), float(preset.tau_trans), ch["vestibular_delay"], ch["visual_delay"])
-        paths = dict(getattr(preset, "pathways", None) or {})
-        ig, ff, cf = (paths.get(k) or {} for k in ("integral", "force_feedback", "command_filter"))
-        ki = np.array([float((ig.get("gains") or {}).get(n, 0.0)) for n in group_names("ki")])
-        kf = np.array([float((ff.get("gains") or {}).get(n, 0.0)) for n in group_names("kf")])
+        ig, ff, cf = (preset.pathway(k) for k in ("integral", "force_feedback", "command_filter"))
+        from stance_sim.contract import FORCE_GAIN_NAMES, INTEGRAL_GAIN_NAMES
+        ki = np.array([float(ig["gains"][n]) for n in INTEGRAL_GAIN_NAMES])
+        kf = np.array([float(ff["gains"][n]) for n in FORCE_GAIN_NAMES])
         return cls(spec=spec, gains=preset.gains_array().astype(float),
                    channel_gains=None if spec.channel_gains is None else np.asarray(spec.channel_gains[0], float),
                    uff_pairs=preset.u_ff_array(list(model.pair_names)), pair_index=np.asarray(model.pair_index),
                    groups=list(model.groups), timing=timing, noise=noise, ki=ki, kf=kf,
-                   command_tau=float(cf.get("tau", 0.0)), integral_limit=float(ig.get("limit", 0.2)),
-                   force_delay=float(ff.get("delay", 0.04)), pair_names=list(model.pair_names))
+                   command_tau=float(cf["tau"]), integral_limit=float(ig["limit"]),
+                   force_delay=float(ff["delay"]), pair_names=list(model.pair_names))
 
     @property
     def active_channels(self) -> tuple[int, ...]:
@@ -126,8 +105,6 @@ class RobustParametrisation:
         bad = [p for p in self.pathways if p not in PATHWAYS]
         if bad:
             raise ValueError(f"pathways: unknown {bad} (known: {list(PATHWAYS)})")
-        if self.pathways:
-            check_pathway_fields(self.pathways)
 
     @property
     def blocks(self) -> tuple[tuple[str, int], ...]:
