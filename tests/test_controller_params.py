@@ -221,7 +221,7 @@ def test_unknown_ros_parameter_is_named(model):
     (lambda d: d["posture"]["objective"].update(hip_flexion_r=4.0), r"^posture\.objective\.hip_flexion_r: "),
     (lambda d: d.update(noise={"seed": -1}), r"^noise\.seed: "),
     (lambda d: d.update(integral={"limit": -0.1}), r"^integral\.limit: must be > 0"),
-    (lambda d: d.update(force_feedback={"gains": {"kf_hip_ext": 1.0}}), r"^force_feedback\.gains: missing"),
+    (lambda d: d.update(force_feedback={"gains": {"kf_hip": 1.0}}), r"^force_feedback\.gains: unknown names \['kf_hip'\]"),
     (lambda d: d.update(command_filter={"tau": 0.1, "order": 2}), r"^command_filter: unknown fields"),
 ])
 def test_preset_errors_name_the_document_field(model, edit, expect):
@@ -257,8 +257,8 @@ def test_defaults_are_single_sourced(model):
 
 
 def test_no_other_default_delay_literal():
-    """0.04 s is written in controller_params (and, field for field, EpisodeConfig) only."""
-    allowed = {"stance_sim/controller_params.py", "stance_controller/episode.py"}
+    """0.04 s is written in controller_params only (EpisodeConfig and the rest import it)."""
+    allowed = {"stance_sim/controller_params.py"}
     not_delays = re.compile(r"marker|deactivation|activation 0\.02/0\.04|scale\.|DEFAULT_EXTRA_DELAYS|0\.04 \+ 0\.02")
     offenders = []
     for path in (ROOT / "src").glob("*/*/*.py"):

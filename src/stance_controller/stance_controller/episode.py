@@ -24,6 +24,7 @@ import numpy as np
 
 import dataclasses
 
+from stance_sim.controller_params import DEFAULT_COMMAND_TAU, DEFAULT_DELAY, DEFAULT_INTEGRAL_LIMIT
 from stance_sim.model import JOINT_NAMES, StanceModel
 from stance_sim.muscles import MuscleParams
 from stance_sim.noise import MOTOR_MODES, NoiseChannel, check_seed
@@ -49,8 +50,8 @@ class EpisodeConfig:
     duration: float = 5.0
     dt: float = 0.0005
     control_period: float = 0.001
-    tau_fb: float = 0.04
-    tau_trans: float = 0.04
+    tau_fb: float = DEFAULT_DELAY
+    tau_trans: float = DEFAULT_DELAY
     tendon: str = "compliant"
     activation_window: tuple[float, float] | None = None
     record_every: int = 0
@@ -92,11 +93,11 @@ class EpisodeConfig:
     visual_noise: float = 0.0
     visual_velocity_noise: float = 0.0
     #: sensory delay of the force-feedback pathway (s), then tau_trans
-    force_delay: float = 0.04
+    force_delay: float = DEFAULT_DELAY
     #: bound on the integral term |I| (activation units)
-    integral_limit: float = 0.2
+    integral_limit: float = DEFAULT_INTEGRAL_LIMIT
     #: time constant of the first-order low-pass on the computed excitation (s; 0 = none)
-    command_tau: float = 0.0
+    command_tau: float = DEFAULT_COMMAND_TAU
 
     def __post_init__(self) -> None:
         if self.seed is not None and (isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer))):

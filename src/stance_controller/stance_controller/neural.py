@@ -22,6 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from stance_sim.controller_params import DEFAULT_DELAY
+
 from . import control_kernel as ck
 from .channels import channel_use, noise_parameters
 from .feedback import U_MAX, U_MIN, sensory_parameters
@@ -70,7 +72,7 @@ class PathwaySetup:
 
     force_gains: np.ndarray | None = None
     F0: np.ndarray | None = None
-    force_delay: float = 0.04
+    force_delay: float = DEFAULT_DELAY
     integral_gains: np.ndarray | None = None
     integral_limit: float = 0.2
     command_tau: float = 0.0

@@ -86,8 +86,8 @@ class DelaySchedule:
     """The delays of one controller (see the module docstring): each pathway registers its own,
     in s; ``lead`` and the compiled :class:`Lines` follow from them.
 
-        sch = DelaySchedule(period=0.001, tau_trans=0.04)
-        sch.register("proprioceptive", 0.04)
+        sch = DelaySchedule(period=0.001, tau_trans=DEFAULT_DELAY)   # stance_sim.controller_params
+        sch.register("proprioceptive", DEFAULT_DELAY)
         sch.register("vestibular", 0.05, used=False)     # registered, no gains: not sensed
         sch.lead                                         # 80 ticks
         sch.lines(n_sims=1, n_muscles=70, stream=True)   # rings of n_p − d ticks, no τ_trans ring

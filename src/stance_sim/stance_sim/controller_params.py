@@ -32,6 +32,7 @@ from stance_sim.contract import (CHANNEL_DELAYS, CHANNEL_NAMES, CHANNEL_SIGNALS,
                                  GAIN_NAMES, INTEGRAL_GAIN_NAMES, PATHWAY_NAMES)
 from stance_sim.errors import PresetError
 from stance_sim.param_checks import (JOINT_NAMES, N_PAIRS, _delay, _mapping, check_at_least, check_named,
+                                     check_named_or_zero,
                                      check_period, check_seed, validate_channel, validate_gains, validate_posture,
                                      validate_uff)
 
@@ -89,7 +90,7 @@ class ForceFeedbackParams:
 
     def __post_init__(self) -> None:
         _set(self, "delay", _delay(self.delay, "force_feedback.delay", None))
-        _set(self, "gains", check_named(self.gains, FORCE_GAIN_NAMES, "force_feedback.gains"))
+        _set(self, "gains", check_named_or_zero(self.gains, FORCE_GAIN_NAMES, "force_feedback.gains"))
 
     @property
     def active(self) -> bool:
@@ -107,7 +108,7 @@ class IntegralParams:
     limit: float = DEFAULT_INTEGRAL_LIMIT
 
     def __post_init__(self) -> None:
-        _set(self, "gains", check_named(self.gains, INTEGRAL_GAIN_NAMES, "integral.gains"))
+        _set(self, "gains", check_named_or_zero(self.gains, INTEGRAL_GAIN_NAMES, "integral.gains"))
         _set(self, "limit", check_at_least(self.limit, "integral.limit", 0.0, strict=True))
 
     @property

@@ -199,3 +199,13 @@ def check_period(value: Any, where: str = "control_period") -> float:
 def check_named(mapping: Any, names: Sequence[str], where: str) -> dict[str, float]:
     """Exactly ``names`` → finite floats, in ``names`` order (PresetError naming a bad one)."""
     return _named_values(mapping, names, len(names), where)
+
+
+def check_named_or_zero(mapping: Any, names: Sequence[str], where: str) -> dict[str, float]:
+    """Any of ``names`` → finite floats, in ``names`` order, a missing name 0.0 (PresetError naming
+    an unknown or bad one): the optional pathways' group gains."""
+    m = _mapping(mapping, where)
+    unknown = [k for k in m if k not in names]
+    if unknown:
+        raise PresetError(f"{where}: unknown names {unknown} (allowed: {list(names)})")
+    return {n: _number(m[n], f"{where}.{n}") if n in m else 0.0 for n in names}
