@@ -19,6 +19,9 @@ from typing import Any
 
 import numpy as np
 
+from stance_sim.contract import CHANNEL_DELAYS
+from stance_sim.controller_params import DEFAULT_DELAY
+
 
 @dataclasses.dataclass(frozen=True)
 class Condition:
@@ -114,10 +117,10 @@ class NoiseProfile:
 class Timing:
     """The seed preset's loop delays (s) and its channels' sensory delays (s)."""
 
-    tau_fb: float = 0.04
-    tau_trans: float = 0.04
-    vestibular_delay: float = 0.05
-    visual_delay: float = 0.10
+    tau_fb: float = DEFAULT_DELAY
+    tau_trans: float = DEFAULT_DELAY
+    vestibular_delay: float = CHANNEL_DELAYS["vestibular"]
+    visual_delay: float = CHANNEL_DELAYS["visual"]
 
 
 def condition_config(cond: Condition, duration: float, timing: Timing, noise: NoiseProfile,

@@ -26,6 +26,8 @@ from typing import Any
 
 import numpy as np
 
+from stance_sim.controller_params import DEFAULT_COMMAND_TAU, DEFAULT_DELAY, DEFAULT_INTEGRAL_LIMIT
+
 from .robust_ensemble import NoiseProfile, Timing
 
 N_GAINS, N_GROUPS, N_PAIRS = 18, 9, 35
@@ -48,9 +50,9 @@ class RobustSeed:
     noise: NoiseProfile
     ki: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(N_GROUPS))
     kf: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(N_GROUPS))
-    command_tau: float = 0.0
-    integral_limit: float = 0.2
-    force_delay: float = 0.04
+    command_tau: float = DEFAULT_COMMAND_TAU
+    integral_limit: float = DEFAULT_INTEGRAL_LIMIT
+    force_delay: float = DEFAULT_DELAY
     pair_names: Sequence[str] = ()
 
     @classmethod
