@@ -19,7 +19,10 @@ from rosbags.rosbag2 import ReaderError
 from stance_sim import contract as _C
 from stance_sim.errors import UserInputError
 
-from .bagrecover import BagRecoveryError, Recovery, scan_storage, storage_files
+from stance_sim import bag_paths
+from stance_sim.bag_paths import storage_files
+
+from .bagrecover import BagRecoveryError, Recovery, scan_storage
 from .bagwriter import BagWriter, typestore
 
 
@@ -85,29 +88,12 @@ def _stamp(h) -> float:
     return h.stamp.sec + 1e-9 * h.stamp.nanosec
 
 
-def _is_bag_dir(p: pathlib.Path) -> bool:
-    """A rosbag2 directory: metadata.yaml, or (a bag never closed) storage files only."""
-    return p.is_dir() and ((p / "metadata.yaml").exists() or bool(storage_files(p)))
-
-
 def find_bag(path: str | pathlib.Path) -> pathlib.Path:
-    """The bag at ``path`` (a bag directory, a bare .mcap/.db3 file, or a bag never closed: a
-    directory with its storage file but no metadata.yaml) or the single bag directly inside it
-    (a run directory)."""
-    p = pathlib.Path(path)
-    if p.is_file() and p.suffix in (".mcap", ".db3"):
-        return p
-    if not p.exists():
-        raise BagFormatError(f"{p}: no such file or directory")
-    if _is_bag_dir(p):
-        return p
-    if p.is_dir():
-        bags = sorted(d for d in p.iterdir() if _is_bag_dir(d))
-        if len(bags) == 1:
-            return bags[0]
-        if len(bags) > 1:
-            raise BagFormatError(f"{p}: holds several bags ({', '.join(b.name for b in bags)}); name one")
-    raise BagFormatError(f"{p}: not a rosbag2 bag (no metadata.yaml, .mcap or .db3) and no bag inside it")
+    """:func:`stance_sim.bag_paths.find_bag`, its error as BagFormatError (naming the path)."""
+    try:
+        return bag_paths.find_bag(path)
+    except bag_paths.BagPathError as exc:
+        raise BagFormatError(str(exc)) from None
 
 
 def read_metadata(bag: str | pathlib.Path) -> dict:

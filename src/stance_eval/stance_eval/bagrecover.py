@@ -241,11 +241,6 @@ def scan_sqlite3(path: pathlib.Path) -> Recovery:
                     "" if has_meta else "the file was never closed (no metadata row); committed data only")
 
 
-def storage_files(bag_dir: pathlib.Path) -> list[pathlib.Path]:
-    """The storage files (*.mcap, *.db3) directly in a bag directory, sorted by name."""
-    return sorted(p for p in pathlib.Path(bag_dir).iterdir() if p.suffix in (".mcap", ".db3") and p.is_file())
-
-
 def scan_storage(path: pathlib.Path) -> Recovery:
     """:func:`scan_mcap` or :func:`scan_sqlite3` by the file's suffix."""
     path = pathlib.Path(path)

@@ -39,6 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from stance_sim import bag_paths
 from stance_sim import contract as C
 
 GL_BACKENDS = ("egl", "osmesa")
@@ -106,20 +107,11 @@ class Run:
 
 
 def find_bag(path: str | pathlib.Path) -> pathlib.Path:
-    """The bag at ``path`` (bag directory or .mcap/.db3 file) or the single bag inside a run folder."""
-    p = pathlib.Path(path)
-    is_bag = lambda d: (d / "metadata.yaml").exists() or any(d.glob("*.mcap")) or any(d.glob("*.db3"))  # noqa: E731
-    if p.is_file() and p.suffix in (".mcap", ".db3"):
-        return p
-    if p.is_dir() and is_bag(p):
-        return p
-    if p.is_dir():
-        bags = sorted(d for d in p.iterdir() if d.is_dir() and is_bag(d))
-        if len(bags) == 1:
-            return bags[0]
-        if bags:
-            raise RenderError(f"{p}: holds several bags ({', '.join(b.name for b in bags)}); name one")
-    raise RenderError(f"{p}: not a rosbag2 bag and no bag inside it")
+    """:func:`stance_sim.bag_paths.find_bag`, its error as RenderError (naming the path)."""
+    try:
+        return bag_paths.find_bag(path)
+    except bag_paths.BagPathError as exc:
+        raise RenderError(str(exc)) from None
 
 
 def read_run(path: str | pathlib.Path, muscle_names: list[str] | None = None,
