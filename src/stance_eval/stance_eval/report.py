@@ -254,7 +254,8 @@ def robustness_files(source: str | pathlib.Path) -> list[pathlib.Path]:
 
 def survival_map_section(path: str | pathlib.Path, out: pathlib.Path) -> tuple[str, list[str]]:
     """(markdown, files copied into ``out``) for one survival-map result file: its command, table
-    and heat map (copied beside the report). ValueError naming the file when it is not one."""
+    and heat map (copied beside the report) and, when the file has them, its sway table, trend
+    summary and sway figure. ValueError naming the file when it is not one."""
     import json
     path = pathlib.Path(path)
     try:
@@ -264,6 +265,10 @@ def survival_map_section(path: str | pathlib.Path, out: pathlib.Path) -> tuple[s
         raise ValueError(f"robustness: {path} is not a survival-map result ({exc})") from None
     L = [f"## Survival map: `{pathlib.Path(preset).name}`", "", f"From `{path.name}`, made by `{command}`.", "", table]
     files = _embed_figure(path.parent, doc.get("figure"), out, "survival map", L)
+    if doc.get("sway_table_markdown"):
+        L += ["### Sway of the standing cells against human data", "", doc["sway_table_markdown"],
+              doc.get("sway_summary_markdown", "")]
+        files += _embed_figure(path.parent, doc.get("sway_figure"), out, "sway against strength and delay", L)
     return "\n".join(L) + "\n", files
 
 

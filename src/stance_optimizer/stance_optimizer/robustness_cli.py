@@ -1,11 +1,14 @@
 """``stance-optimize robustness PRESET``: the survival map of a preset (direct mode, local threads).
 
 Runs the grid of :mod:`stance_optimizer.robustness` (F0 × 1.0 … 0.6 against +0 … +60 ms on
-τ_trans, optionally noise levels) and writes into ``--out``::
+τ_trans, optionally noise levels and seeds) with the preset's whole controller (channels and
+pathways) and writes into ``--out``::
 
-    robustness_<preset>.json              grid, every episode, per-cell summary, wall time
+    robustness_<preset>.json              grid, every episode, per-cell summary, sway, wall time
     robustness_<preset>.md                the tables (markdown) with the command
     robustness_<preset>.png               the heat map (median T_fail per cell)
+    robustness_<preset>_sway.png          the six human sway measures against strength and delay
+                                          (episodes of 20 s or more with a standing cell)
     robustness_<preset>.checkpoint.json   finished episodes, rewritten after each one
 
 ``--resume`` continues a killed run from its checkpoint (the same grid and preset file only).
@@ -24,6 +27,7 @@ import subprocess
 import sys
 import time
 
+from . import robustness_sway as RS
 from .progress import format_eta
 from .robustness import (DEFAULT_EXTRA_DELAYS, DEFAULT_STRENGTHS, GridSpec, RobustnessError, heat_map,
                          markdown_table, run_grid, save_json_atomic)
@@ -40,14 +44,17 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--extra-delays-ms", type=float, nargs="+", default=[1e3 * d for d in DEFAULT_EXTRA_DELAYS],
                     help="added to the preset's τ_trans, ms, multiples of the 1 ms control period "
                          "(default 0 10 … 60)")
-    ap.add_argument("--noise", type=float, nargs="+", default=(0.0,),
-                    help="noise levels: factors on the profile --sensory-noise / --motor-noise (default 0 = off)")
-    ap.add_argument("--sensory-noise", type=float, default=1e-4,
+    ap.add_argument("--noise", nargs="+", default=["0"], metavar="LEVEL",
+                    help="noise levels: factors on the profile --sensory-noise / --motor-noise (default 0 = off); "
+                         "'preset' first: the profile is the preset's own noise section (levels after it, default 1)")
+    ap.add_argument("--sensory-noise", type=float, default=None,
                     help="sensory noise SD at level 1 on L (× L0) and on L̇ (× V_max) (default 1e-4)")
-    ap.add_argument("--motor-noise", type=float, default=0.0,
+    ap.add_argument("--motor-noise", type=float, default=None,
                     help="motor noise SD on the excitation at level 1 (additive; default 0 = none)")
-    ap.add_argument("--seeds", type=int, default=1, help="noise seeds per noisy cell (1 … N)")
-    ap.add_argument("--noise-cutoff-hz", type=float, default=0.0, help="low-pass of the noise (0 = white)")
+    ap.add_argument("--seeds", type=int, nargs="+", default=None,
+                    help="noise seeds of every noisy cell: one value N = seeds 1 … N, several = those seeds "
+                         "(default 1; with --noise preset: the preset's own seed)")
+    ap.add_argument("--noise-cutoff-hz", type=float, default=None, help="low-pass of the noise (0 = white, the default)")
     ap.add_argument("--threads", type=int, default=2, help="episodes run at once (one thread each)")
     ap.add_argument("--model", default=None, help="model card (default models/stance70.yaml)")
     ap.add_argument("--resume", action="store_true", help="continue from the output folder's checkpoint")
@@ -79,6 +86,34 @@ def _source_revision() -> str | None:
     return rev.stdout.strip() + ("+modified" if dirty.stdout.strip() else "")
 
 
+def _noise_args(args: argparse.Namespace, preset) -> dict:
+    """GridSpec noise fields of the command line (UserInputError naming the option)."""
+    words = list(args.noise)
+    profile = "options"
+    if words and words[0] == "preset":
+        profile, words = "preset", words[1:] or ["1"]
+        given = [o for o, v in (("--sensory-noise", args.sensory_noise), ("--motor-noise", args.motor_noise),
+                                ("--noise-cutoff-hz", args.noise_cutoff_hz)) if v is not None]
+        if given:
+            raise RobustnessError(f"{', '.join(given)}: not with --noise preset (the preset's noise section sets it)")
+    try:
+        levels = tuple(float(w) for w in words)
+    except ValueError:
+        raise RobustnessError(f"--noise: expected numbers, or 'preset' then numbers, got {args.noise}") from None
+    if args.seeds is None:
+        seeds = 1
+        if profile == "preset":
+            from stance_controller.preset import load_preset
+            noise = load_preset(preset).noise
+            seeds = (noise["seed"],) if noise is not None else 1
+    else:
+        seeds = args.seeds[0] if len(args.seeds) == 1 else tuple(args.seeds)
+    return dict(noise_levels=levels, noise_profile=profile, seeds=seeds,
+                sensory_noise=1e-4 if args.sensory_noise is None else args.sensory_noise,
+                motor_noise=0.0 if args.motor_noise is None else args.motor_noise,
+                noise_cutoff_hz=0.0 if args.noise_cutoff_hz is None else args.noise_cutoff_hz)
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     from stance_sim.preset import PresetError, resolve_preset
@@ -89,9 +124,7 @@ def main(argv: list[str] | None = None) -> int:
     delays = tuple(round(ms * 1e-3, 6) for ms in args.extra_delays_ms)
     try:
         grid = GridSpec(preset=_shown_path(preset), duration=args.duration, strengths=tuple(args.strengths),
-                        extra_delays=delays, noise_levels=tuple(args.noise), seeds=args.seeds,
-                        noise_cutoff_hz=args.noise_cutoff_hz, sensory_noise=args.sensory_noise,
-                        motor_noise=args.motor_noise, model=args.model)
+                        extra_delays=delays, model=args.model, **_noise_args(args, preset))
     except RobustnessError as exc:
         raise SystemExit(f"stance-optimize robustness: {exc}") from None
     out = pathlib.Path(args.out)
@@ -125,12 +158,29 @@ def main(argv: list[str] | None = None) -> int:
     result["figure"] = fig.name
     table = markdown_table(result)
     result["table_markdown"] = table
+    sway_md = _sway_outputs(result, out / f"{stem}_sway.png")
     save_json_atomic(out / f"{stem}.json", result)
     (out / f"{stem}.md").write_text(f"# Survival map: `{preset.name}`\n\n```\n{command}\n```\n\n{table}\n"
-                                    f"Wall time {result['wall_s']:.1f} s. ![survival map]({fig.name})\n")
+                                    f"Wall time {result['wall_s']:.1f} s. ![survival map]({fig.name})\n" + sway_md)
     print(table)
-    print(f"wrote {out / stem}.json, .md, .png; wall {result['wall_s']:.1f} s")
+    print(f"wrote {out / stem}.json, .md, .png{', _sway.png' if result.get('sway_figure') else ''}; "
+          f"wall {result['wall_s']:.1f} s")
     return 0
+
+
+def _sway_outputs(result: dict, fig_path: pathlib.Path) -> str:
+    """Add the sway table, trend summary and figure name to ``result`` (episodes of 20 s or more);
+    returns their markdown ('' without a sway window)."""
+    if "sway_window" not in result:
+        return ""
+    result["sway_table_markdown"] = RS.sway_table(result)
+    result["sway_summary_markdown"] = RS.trends_summary(result["sway_trends"])
+    md = f"\n## Sway against human data\n\n{result['sway_table_markdown']}\n{result['sway_summary_markdown']}"
+    fig = RS.sway_figure(result, fig_path)
+    if fig is not None:
+        result["sway_figure"] = fig.name
+        md += f"\n![sway against strength and delay]({fig.name})\n"
+    return md
 
 
 if __name__ == "__main__":
