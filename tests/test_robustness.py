@@ -87,13 +87,14 @@ def test_checkpoint_guards_its_grid(tmp_path):
 
 
 def _cli(out: pathlib.Path) -> list[str]:
-    return ["robustness", str(PRESET), "--out", str(out), "--duration", "1.0", "--strengths", "1.0", "0.8", "0.6",
-            "--extra-delays-ms", "0", "60", "--threads", "1", "--quiet"]
+    return ["robustness", str(PRESET), "--out", str(out), "--duration", "1.0", "--strengths", "1.0", "0.6",
+            "--extra-delays-ms", "0", "60", "--noise", "0", "1", "--seeds", "2", "5", "--threads", "1", "--quiet"]
 
 
 def test_cli_resumes_after_kill9_to_the_same_table(tmp_path):
-    """3×2 grid of 1 s episodes, one thread: SIGKILL after the first checkpointed episode, then
-    --resume, gives the table and the episodes of an uninterrupted run."""
+    """2×2 grid of 1 s episodes, noise off and on with seeds 2 and 5 (12 episodes), one thread:
+    SIGKILL after the first checkpointed episode, then --resume, gives the file of an
+    uninterrupted run (all but the wall times and the date)."""
     from stance_optimizer.cli import main
     ref = tmp_path / "ref"
     assert main(_cli(ref)) == 0
@@ -105,7 +106,7 @@ def test_cli_resumes_after_kill9_to_the_same_table(tmp_path):
     kill_when(proc, lambda: ck.exists() and len(json.loads(ck.read_text())["episodes"]) >= 1, poll=0.005)
     assert proc.returncode == -signal.SIGKILL, "the run should have been killed, not finished"
     done = len(json.loads(ck.read_text())["episodes"])
-    assert 1 <= done < 6 and not (killed / "robustness_default.json").exists()
+    assert 1 <= done < 12 and not (killed / "robustness_default.json").exists()
     with pytest.raises(SystemExit, match="pass resume"):
         main(_cli(killed))
     assert main(_cli(killed) + ["--resume"]) == 0
@@ -113,7 +114,10 @@ def test_cli_resumes_after_kill9_to_the_same_table(tmp_path):
     assert a["table_markdown"] == b["table_markdown"] and a["cells"] == b["cells"]
     strip = [{k: v for k, v in e.items() if k != "wall_s"} for e in a["episodes"]]
     assert strip == [{k: v for k, v in e.items() if k != "wall_s"} for e in b["episodes"]]
-    assert len(strip) == 6 and (killed / "robustness_default.png").exists()
+    assert len(strip) == 12 and (killed / "robustness_default.png").exists()
+    assert sorted({e["seed"] for e in b["episodes"]}, key=str) == [2, 5, None]
+    same = lambda d: {k: v for k, v in d.items() if k not in ("wall_s", "date", "episodes", "command")}  # noqa: E731
+    assert same(a) == same(b) and a["command"] == b["command"].replace(str(killed), str(ref))
 
 
 def test_report_embeds_the_survival_map_found_beside_the_recording(tmp_path):
@@ -200,3 +204,169 @@ def test_kernel_header_carries_strength_and_noise(model):
         K.pack_episode_header(dataclasses.replace(cfg, pushes=(("pelvis", 10.0, 0.1, 0.1),)))
     with pytest.raises(ValueError, match="strength and noise"):
         neural_jobs(K.pack_episode_header(cfg), K.pack_episode_rows(spec.normalised(70)), model)
+
+
+def _preset_with(tmp_path, name: str, **sections) -> pathlib.Path:
+    """default.yaml with extra preset sections (pathways, noise), written as ``name``.yaml."""
+    import yaml
+    doc = yaml.safe_load(PRESET.read_text())
+    doc.update(name=name, **sections)
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(doc, sort_keys=False))
+    return path
+
+
+_INTEGRAL = {"gains": {"ki_ankle_ext": 3.0, "ki_hip_ext": 1.0}, "limit": 0.05}
+_PRESET_NOISE = {"seed": 5, "sensory_noise": 2e-4, "sensory_velocity_noise": 1e-4, "motor_noise": 0.01,
+                 "motor_noise_mode": "additive", "noise_cutoff_hz": 8.0}
+
+
+def _own_episode(model, path, duration, **noise):
+    """run_episodes of a preset file through preset_episode: its channels and pathways."""
+    from stance_controller.episode import EpisodeConfig, preset_episode, run_episodes
+    from stance_controller.preset import load_preset
+    p = load_preset(path, pair_names=list(model.pair_names))
+    spec, fields = preset_episode(model, p)
+    cfg = EpisodeConfig(duration=duration, tau_fb=p.tau_fb, tau_trans=p.tau_trans, **noise, **fields)
+    return run_episodes(model, spec, cfg, nthread=1), cfg
+
+
+def test_pathways_of_the_preset_reach_the_grid(model, tmp_path):
+    """2×2 grid of 1.5 s episodes: an integral section changes the falling cell's T_fail and the
+    standing cell's J_stability, and its F0 × 1.0, +0 ms cell is run_episodes of that preset."""
+    integral = _preset_with(tmp_path, "with_integral", integral=_INTEGRAL)
+    grid = dict(duration=1.5, strengths=(1.0, 0.9), extra_delays=(0.0, 0.06))
+    plain = R.run_grid(R.GridSpec(preset=str(PRESET), **grid), tmp_path / "plain.json", threads=2)
+    with_i = R.run_grid(R.GridSpec(preset=str(integral), **grid), tmp_path / "integral.json", threads=2)
+    a = {(e["strength"], e["extra_delay_s"]): e for e in plain["episodes"]}
+    b = {(e["strength"], e["extra_delay_s"]): e for e in with_i["episodes"]}
+    assert b[(1.0, 0.06)]["t_fail_s"] < 1.5 and b[(1.0, 0.06)]["t_fail_s"] != a[(1.0, 0.06)]["t_fail_s"]
+    assert b[(1.0, 0.0)]["j_stability"] != a[(1.0, 0.0)]["j_stability"]
+    own, cfg = _own_episode(model, integral, 1.5)
+    assert cfg.integral_limit == 0.05
+    assert b[(1.0, 0.0)]["t_fail_s"] == float(own.t_fail[0]) and b[(1.0, 0.0)]["j_stability"] == float(own.j_stability[0])
+    assert b[(1.0, 0.0)]["fail_reason"] == str(own.fail_reason[0] or "")
+
+
+def test_preset_noise_section_and_seed_list_reach_the_episodes(model, tmp_path):
+    """--noise preset: the preset's noise section (× level 1) with every pathway on; each seed of
+    the list is its own episode, recorded per seed in the cell; the preset's own seed is
+    run_episodes of the preset as stance-episode --preset runs it (bit for bit)."""
+    from stance_optimizer.robustness_cli import main
+    path = _preset_with(tmp_path, "noisy", integral=_INTEGRAL, command_filter={"tau": 0.01}, noise=_PRESET_NOISE,
+                        force_feedback={"delay": 0.02, "gains": {"kf_ankle_ext": 0.3}})
+    grid = R.GridSpec(preset=str(path), duration=0.5, strengths=(1.0,), extra_delays=(0.0,), noise_levels=(1.0,),
+                      noise_profile="preset", seeds=(5, 9))
+    res = R.run_grid(grid, tmp_path / "ck.json", threads=2)
+    n = dict(_PRESET_NOISE)
+    own, cfg = _own_episode(model, path, 0.5, **n)
+    assert cfg.force_delay == 0.02 and cfg.command_tau == 0.01 and cfg.motor_noise == 0.01
+    eps = {e["seed"]: e for e in res["episodes"]}
+    assert set(eps) == {5, 9}
+    assert eps[5]["j_stability"] == float(own.j_stability[0]) and eps[5]["t_fail_s"] == float(own.t_fail[0])
+    assert eps[9]["j_stability"] != eps[5]["j_stability"]
+    from stance_controller.preset import load_preset
+    assert R.episode_config(grid, load_preset(path), R.Episode(1.0, 0.0, 1.0, 5)) == cfg
+    (cell,) = res["cells"]
+    assert [s["seed"] for s in cell["per_seed"]] == [5, 9] and cell["episodes"] == 2
+    assert cell["per_seed"][1]["t_fail_s"] == eps[9]["t_fail_s"] and cell["survives"] == (cell["stood"] == 2)
+    assert "the preset's noise section), 2 seeds per cell (5, 9)" in R.markdown_table(res)
+    # the CLI: --noise preset alone runs level 1 with the preset's own seed
+    assert main([str(path), "--out", str(tmp_path / "cli"), "--duration", "0.5", "--strengths", "1.0",
+                 "--extra-delays-ms", "0", "--noise", "preset", "--threads", "1", "--quiet"]) == 0
+    doc = json.loads((tmp_path / "cli" / "robustness_noisy.json").read_text())
+    assert [e["seed"] for e in doc["episodes"]] == [5] and doc["episodes"][0]["j_stability"] == eps[5]["j_stability"]
+    with pytest.raises(SystemExit, match="--sensory-noise: not with --noise preset"):
+        main([str(path), "--out", str(tmp_path / "x"), "--noise", "preset", "--sensory-noise", "1e-4"])
+    with pytest.raises(R.RobustnessError, match="default.yaml: has no noise section"):
+        R.run_grid(R.GridSpec(preset=str(PRESET), duration=0.5, strengths=(1.0,), extra_delays=(0.0,),
+                              noise_levels=(1.0,), noise_profile="preset"), tmp_path / "none.json")
+    with pytest.raises(R.RobustnessError, match="seeds: repeated"):
+        R.GridSpec(preset=str(PRESET), seeds=(3, 3))
+    assert R.GridSpec(preset=str(PRESET), seeds=3).seeds == (1, 2, 3)
+
+
+def test_sway_block_for_standing_cells_and_the_report(model, tmp_path):
+    """1×2 grid of 20 s episodes through the CLI: the standing cell (+0 ms) carries the six human
+    measures and the CoP/CoM ratio of its second half (10–20 s), equal to stance_sim.sway on the
+    episode's own trace; the fallen cell (+60 ms) has none; table, summary and figure are written
+    and the report shows them."""
+    from stance_controller.episode import EpisodeConfig
+    from stance_controller.preset import load_preset
+    from stance_eval.report import survival_map_section
+    from stance_optimizer.robustness_cli import main
+    from stance_sim import sway
+    out = tmp_path / "run"
+    assert main([str(PRESET), "--out", str(out), "--duration", "20", "--strengths", "1.0",
+                 "--extra-delays-ms", "0", "60", "--threads", "2", "--quiet"]) == 0
+    doc = json.loads((out / "robustness_default.json").read_text())
+    stand, fell = doc["episodes"]
+    assert stand["t_fail_s"] == 20.0 and fell["t_fail_s"] < 20.0
+    assert "sway" not in fell and "sway" not in doc["cells"][1]
+    p = load_preset(PRESET)
+    ref, _ = _preset_episode(model, EpisodeConfig(duration=20.0, tau_fb=p.tau_fb, tau_trans=p.tau_trans))
+    assert stand["j_stability"] == float(ref.j_stability[0])  # the traced episode is the same episode
+    from stance_controller.episode import run_episodes
+    spec, _ = R.preset_spec(model, PRESET)
+    tr = run_episodes(model, spec, EpisodeConfig(duration=20.0, tau_fb=p.tau_fb, tau_trans=p.tau_trans), nthread=1,
+                      trace=True).extra["trace"][0]
+    t = np.arange(tr.shape[0]) * 1e-3
+    want = sway.ap_measures(t, tr[:, 1], (10.0, 20.0))
+    for k in sway.MEASURES:
+        assert stand["sway"][k] == pytest.approx(want[k], rel=1e-12), k
+    assert stand["sway"]["cop_com_range_ratio"] == pytest.approx(
+        sway.com_cop_range_ratio(t, tr[:, 0], tr[:, 1], (10.0, 20.0)), rel=1e-12)
+    assert doc["cells"][0]["sway"] == {"n": 1, "mean": stand["sway"]}
+    assert doc["sway_window"]["t0_s"] == 10.0 and not doc["sway_window"]["human"]
+    assert "second half" in doc["sway_table_markdown"] and doc["sway_human"]["source"] in doc["sway_table_markdown"]
+    assert "| 1.00 | +60 ms | 0/1 | — |" in doc["sway_table_markdown"]
+    assert (out / doc["sway_figure"]).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    (tmp_path / "rep").mkdir()
+    md, files = survival_map_section(out / "robustness_default.json", tmp_path / "rep")
+    assert (tmp_path / "rep" / "robustness_default_sway.png").is_file() and "![sway against" in md
+    assert doc["sway_table_markdown"] in md and doc["sway_summary_markdown"] in md
+    assert files == ["robustness_default.png", "robustness_default_sway.png"]
+    # a 1 s grid has no sway window, so no sway keys at all
+    short = R.run_grid(R.GridSpec(preset=str(PRESET), duration=1.0, strengths=(1.0,), extra_delays=(0.0,)),
+                       tmp_path / "short.json", threads=1)
+    assert "sway" not in short["episodes"][0] and "sway_window" not in short
+
+
+def _synthetic_result(values: dict) -> dict:
+    """A result document of a 2×2 noise-free grid whose cells carry the given rms_mm means
+    ((strength, delay) → value, None: the cell fell) and fixed other measures."""
+    from stance_optimizer import robustness_sway as RS
+    cells = []
+    for (s, d), v in values.items():
+        c = {"strength": s, "extra_delay_s": d, "noise": 0.0, "episodes": 2, "stood": 0 if v is None else 2}
+        if v is not None:
+            c["sway"] = {"n": 2, "mean": {"rms_mm": v, "range_mm": 20.0 + 100 * d, "mvelo_mm_s": 50.0,
+                                          "mfreq_hz": 0.3, "f95_hz": 1.0, "low_frac": None, "cop_com_range_ratio": 1.2}}
+        cells.append(c)
+    doc = {"grid": {"preset": "x.yaml", "duration": 70.0, "strengths": [1.0, 0.8], "extra_delays": [0.0, 0.02],
+                    "noise_levels": [0.0]}, "cells": cells, "sway_window": RS.sway_window(70.0),
+           "sway_human": RS.human_block()}
+    doc["sway_trends"] = RS.sway_trends(doc)
+    return doc
+
+
+def test_sway_table_marks_outside_human_and_trends_read_the_slopes(tmp_path):
+    from stance_optimizer import robustness_sway as RS
+    assert RS.sway_window(70.0)["t0_s"] == 10.0 and RS.sway_window(70.0)["human"]
+    assert RS.sway_window(19.9) is None and RS.sway_window(30.0)["t0_s"] == 15.0
+    doc = _synthetic_result({(1.0, 0.0): 3.0, (1.0, 0.02): 4.0, (0.8, 0.0): 5.0, (0.8, 0.02): None})
+    (tr,) = doc["sway_trends"]
+    assert tr["cells"] == 3
+    rms = tr["slopes"]["rms_mm"]
+    assert rms["per_strength"] == pytest.approx(-10.0) and rms["per_delay_s"] == pytest.approx(50.0)
+    assert tr["slopes"]["range_mm"]["per_strength"] == pytest.approx(0.0, abs=1e-9)
+    assert tr["slopes"]["low_frac"] == {"per_strength": None, "per_delay_s": None}
+    text = RS.trends_summary(doc["sway_trends"])
+    assert "as strength falls, rise: rms_mm;" in text and "as delay grows, rise: rms_mm, range_mm;" in text
+    table = RS.sway_table(doc)
+    assert "10–70 s, the human table's 60-s window" in table
+    assert "| 1.00 | +0 ms | 2/2 | 3.00 | 20.0 | **50.00** | 0.300 | 1.000 | — | 1.20 |" in table
+    assert "| 0.80 | +20 ms | 0/2 | — |" in table and "| human p10–p90 |  |  | 2.61–6.45 |" in table
+    assert (RS.sway_figure(doc, tmp_path / "s.png")).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    one = _synthetic_result({(1.0, 0.0): 3.0, (1.0, 0.02): None, (0.8, 0.0): None, (0.8, 0.02): None})
+    assert "not determined" in RS.trends_summary(one["sway_trends"])

@@ -181,6 +181,8 @@ def preset_spec(model: Any, preset_path: str | os.PathLike):
     return spec, p
 
 
+#: The noise profile's SDs (scaled by the noise level; the mode and cut-off are not).
+_PROFILE_SDS = ("sensory_noise", "sensory_velocity_noise", "motor_noise")
 #: The preset_episode config fields that are channel noise SDs (scaled by the grid's noise level).
 _CHANNEL_NOISE = ("vestibular_noise", "vestibular_rate_noise", "visual_noise", "visual_velocity_noise")
 
@@ -213,7 +215,7 @@ def episode_config(grid: GridSpec, preset: Any, ep: Episode, fields: dict[str, A
     the noise profile × ``ep.noise`` with seed ``ep.seed`` (no noise at level 0)."""
     from stance_controller.episode import EpisodeConfig
     prof = noise_profile(grid, preset) if ep.noise > 0 else {}
-    noise = {k: (v * ep.noise if k != "motor_noise_mode" else v) for k, v in prof.items()}
+    noise = {k: (v * ep.noise if k in _PROFILE_SDS else v) for k, v in prof.items()}  # SDs × level
     if ep.noise > 0:
         noise["seed"] = ep.seed
     # round to the microsecond so 0.04 + 0.02 is the 60-tick delay it names, not 0.060000000000000005

@@ -140,6 +140,9 @@ def _fit(cells: list[dict], name: str) -> tuple[float | None, float | None]:
     if np.linalg.matrix_rank(X) < X.shape[1]:
         return None, None
     coef = np.linalg.lstsq(X, y, rcond=None)[0]
+    # a slope whose change over its axis is rounding of the values (≤ 1e-9 of them) is 0: flat
+    spans = [np.ptp(a) for a in axes]
+    coef[1:] = [0.0 if abs(c * w) <= 1e-9 * np.max(np.abs(y)) else c for c, w in zip(coef[1:], spans)]
     it = iter(coef[1:])
     return (float(next(it)) if np.unique(s).size > 1 else None), (float(next(it)) if np.unique(d).size > 1 else None)
 
