@@ -234,3 +234,33 @@ def test_node_config_exposes_the_pathways(tmp_path, model, preset):
     with pytest.raises(PresetError, match="integral.limit"):
         ControllerConfig({**values, "integral.limit": -1.0}, model)
     assert not ControllerConfig({"control_period": H, **preset_parameter_values("default", model)}, model).uses_pathways
+
+
+
+def test_episode_cli_runs_a_presets_pathways(tmp_path):
+    """`stance-episode --preset` runs the preset's pathway sections: the same J as preset_episode."""
+    import json
+    import pathlib
+    import subprocess
+    import sys
+
+    from stance_sim.preset import load_preset
+
+    shipped = pathlib.Path(__file__).resolve().parents[1] / "models" / "presets" / "opt_joint_ms0p6_seed1.yaml"
+    doc = yaml.safe_load(shipped.read_text())
+    doc["integral"] = {"gains": {"ki_ankle_ext": 0.3}, "limit": 0.2}
+    doc["command_filter"] = {"tau": 0.003}
+    path = tmp_path / "pathways.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    out = subprocess.run([sys.executable, "-m", "stance_controller.episode_cli", "--preset", str(path),
+                          "--duration", "1", "--json"], capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    model = load_model()
+
+    def direct(p):
+        spec, fields = preset_episode(model, load_preset(p, list(model.pair_names)))
+        return run_episodes(model, spec, EpisodeConfig(duration=1.0, **fields)).j_stability[0]
+
+    with_pathways = direct(path)
+    assert json.loads(out.stdout)["j_stability"] == with_pathways
+    assert with_pathways != direct(shipped)

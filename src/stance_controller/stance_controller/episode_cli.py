@@ -180,6 +180,8 @@ def build(args: argparse.Namespace):
     info: dict[str, Any] = {}
     from .channels import Channels  # noqa: PLC0415
     channels = Channels()
+    pathway_spec: dict[str, Any] = {}
+    pathway_fields: dict[str, Any] = {}
     from stance_sim.preset import NOISE_DEFAULTS  # noqa: PLC0415
     preset_noise: dict[str, Any] = dict(NOISE_DEFAULTS)
     if args.preset is not None:
@@ -196,6 +198,7 @@ def build(args: argparse.Namespace):
         if pre.noise is not None:
             preset_noise = dict(pre.noise, from_preset=True)
         channels = Channels.from_preset(pre)
+        pathway_spec, pathway_fields = _preset_pathways(model, pre)
         tau_fb = pre.tau_fb if tau_fb is None else tau_fb
         tau_tr = pre.tau_trans if tau_tr is None else tau_tr
         info.update(mode="preset", preset=str(path), preset_name=pre.name)
@@ -231,7 +234,7 @@ def build(args: argparse.Namespace):
                         motor_noise_mode=noise["motor_noise_mode"], noise_cutoff_hz=noise["noise_cutoff_hz"],
                         strength=args.strength, pushes=tuple(pushes),
                         ground_shift=None if args.ground_shift is None else tuple(args.ground_shift),
-                        **channels.config_fields())
+                        **channels.config_fields(), **pathway_fields)
     if pushes:
         import mujoco  # noqa: PLC0415
         mjm = mujoco.MjModel.from_xml_path(str(model.xml_path))
@@ -248,10 +251,22 @@ def build(args: argparse.Namespace):
     rows = lambda a: np.repeat(np.atleast_2d(a), N, axis=0)  # noqa: E731
     spec = EpisodeSpec(initial_posture=rows(q_init), objective_posture=rows(q_obj),
                        initial_activation=rows(a0), u_ff=rows(u), kp=kp, kd=kd,
-                       channel_gains=rows(channels.group_gains()) if channels.any_active else None)
+                       channel_gains=rows(channels.group_gains()) if channels.any_active else None,
+                       **{k: rows(v[0]) for k, v in pathway_spec.items()})
     info.update(batch=N, perturb_gains=float(args.perturb_gains),
                 channels=[n for n, a in zip(("vestibular", "visual"), channels.active) if a])
     return model, spec, cfg, info
+
+
+def _preset_pathways(model, pre) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """The preset's force-feedback / integral gains (EpisodeSpec fields, (1, 70) each, only those in
+    use) and its pathway EpisodeConfig fields, as :func:`stance_controller.episode.preset_episode`
+    gives them (one definition of how a preset becomes an episode)."""
+    from .episode import preset_episode  # noqa: PLC0415
+
+    spec, fields = preset_episode(model, pre)
+    gains = {k: getattr(spec, k) for k in ("force_gains", "integral_gains") if getattr(spec, k) is not None}
+    return gains, {k: fields[k] for k in ("force_delay", "integral_limit", "command_tau")}
 
 
 def summary(model, cfg, result, info: dict[str, Any], wall_s: float) -> dict[str, Any]:
