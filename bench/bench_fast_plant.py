@@ -198,7 +198,7 @@ def _time_part(part, n, m_ptr, d_ptr, addr, layout, act, exc, fib, ft, sph, wr, 
             kernels.activation_row_ws(act[0], exc[0], fpar[0], fpar[4], fpar[5], fpar[3], out, aw, aiw)
         elif part == 2:
             acc += kernels.muscle_row_compliant_ws(L, act[0], fib[0, 0], fib[0, 1], cm, tab, par, fpar[1],
-                                                   1.0 / fpar[0], fpar[3], fpar[2], idim[8], idim[9], x, f, v, mw)
+                                                   1.0 / fpar[0], fpar[3], fpar[2], idim[8], idim[9], (x, f, v), mw)
         elif part == 3:
             tick.contact_update(0, layout, views, sph, wr, steps, ground, g6)
         elif part == 4:

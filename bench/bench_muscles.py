@@ -61,13 +61,13 @@ def time_kernel(p: MuscleParams, B: int, steps: int, dt: float = 5e-4) -> float:
     ft, v = np.empty_like(x), np.empty_like(x)
     args = (m._const, m._tab, m._tab_par, m._beta, 1.0 / dt, A_FORCE_MIN, m.tol, m.newton_iters, m.max_extra_iters)
     ws = kernels.muscle_workspace(m._const)   # one scratch for all steps, as the plant's tick does
-    kernels.muscle_row_compliant_ws(Ls[0][0], acts[0][0], xp[0], xpp[0], *args, x[0], ft[0], v[0], ws)
+    kernels.muscle_row_compliant_ws(Ls[0][0], acts[0][0], xp[0], xpp[0], *args, (x[0], ft[0], v[0]), ws)
     runs = []
     for _ in range(3):
         t0 = time.perf_counter()
         for k in range(steps):
             for b in range(B):
-                kernels.muscle_row_compliant_ws(Ls[k][b], acts[k][b], xp[b], xpp[b], *args, x[b], ft[b], v[b], ws)
+                kernels.muscle_row_compliant_ws(Ls[k][b], acts[k][b], xp[b], xpp[b], *args, (x[b], ft[b], v[b]), ws)
             xpp, xp, x = xp, x, xpp
         runs.append((time.perf_counter() - t0) / steps * 1e6)
     return float(np.median(runs))

@@ -124,7 +124,7 @@ class RowMuscles:
             if r.tendon == "compliant":
                 self.n_extra_last += kernels.muscle_row_compliant(
                     *args, self.fiber_length[b], self.fiber_length_prev[b], r._const, r._tab, r._tab_par, r._beta,
-                    1.0 / r.dt, A_FORCE_MIN, r.tol, r.newton_iters, r.max_extra_iters, x[b], self.tendon_force[b], v[b])
+                    1.0 / r.dt, A_FORCE_MIN, r.tol, r.newton_iters, r.max_extra_iters, (x[b], self.tendon_force[b], v[b]))
             else:
                 kernels.muscle_row_rigid(args[0], np.ascontiguousarray(Ldot[b]), args[1], r._const, r._tab, r._tab_par,
                                          r._beta, A_FORCE_MIN, x[b], self.tendon_force[b], v[b])

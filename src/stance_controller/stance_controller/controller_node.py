@@ -141,11 +141,10 @@ class ControllerNode(Node):
 
     def __init__(self, node_name: str = "stance_controller", *, context=None,
                  parameter_overrides=None, cli_args=None) -> None:
-        overrides = list(parameter_overrides or [])
         # use_sim_time stays false unless asked for: the controller runs on the stamps of the
         # muscle states, and following /clock (1 kHz) cost it ~40 % of the graph's throughput
         # (bench/RESULTS.md, "Live graph"); with use_sim_time true its log times are sim time.
-        super().__init__(node_name, context=context, parameter_overrides=overrides,
+        super().__init__(node_name, context=context, parameter_overrides=list(parameter_overrides or []),
                          cli_args=cli_args)
         from stance_sim.model import load_model
 
@@ -434,8 +433,7 @@ class ControllerNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Console entry point `stance-controller` / `ros2 run stance_controller controller`."""
-    rc.ensure_localhost_discovery()
-    return rc.run_main(lambda: ControllerNode(), args)
+    return rc.run_main(ControllerNode, args)   # run_main sets the LOCALHOST discovery default
 
 
 if __name__ == "__main__":

@@ -36,11 +36,9 @@ class PDControllerNode(Node):
 
     def __init__(self, node_name: str = "stance_pd_controller", *, context=None,
                  parameter_overrides=None, cli_args=None) -> None:
-        overrides = list(parameter_overrides or [])
-        # use_sim_time stays false unless asked for: the controller runs on the stamps of the
-        # muscle states, and following /clock (1 kHz) cost it ~40 % of the graph's throughput
-        # (bench/RESULTS.md, "Live graph"); with use_sim_time true its log times are sim time.
-        super().__init__(node_name, context=context, parameter_overrides=overrides,
+        # use_sim_time stays false unless asked for, as for ControllerNode: this node too runs on
+        # the stamps of the muscle states.
+        super().__init__(node_name, context=context, parameter_overrides=list(parameter_overrides or []),
                          cli_args=cli_args)
         self.declare_parameter("kp", 2.0)
         self.declare_parameter("kd", 0.2)
@@ -108,8 +106,7 @@ class PDControllerNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Console entry point `stance-pd-controller` / `ros2 run stance_controller pd_controller`."""
-    rc.ensure_localhost_discovery()
-    return rc.run_main(lambda: PDControllerNode(), args)
+    return rc.run_main(PDControllerNode, args)   # run_main sets the LOCALHOST discovery default
 
 
 if __name__ == "__main__":

@@ -10,6 +10,7 @@ the NumPy global RNG state and the history are pickled atomically, so a killed r
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 import pathlib
 import time
@@ -25,6 +26,41 @@ from . import checkpoint as ckpt
 from .progress import Progress
 
 CHECKPOINT_VERSION = 1
+
+
+class WallBudgetReached(RuntimeError):
+    """The run stopped after a generation because its wall-time budget was spent (resume to go on)."""
+
+
+class WallBudget:
+    """A run's wall-time budget ``budget_s`` (s; None = no limit), counted from construction."""
+
+    def __init__(self, budget_s: float | None) -> None:
+        self.budget_s = budget_s
+        self.t_start = time.monotonic()
+
+    def elapsed(self) -> float:
+        """Wall time since construction, s."""
+        return time.monotonic() - self.t_start
+
+    def spent(self) -> bool:
+        return self.budget_s is not None and self.elapsed() > self.budget_s
+
+    def check(self, after: str) -> None:
+        """Raise :class:`WallBudgetReached` (its message ends with ``after``) once the budget is spent."""
+        if self.spent():
+            raise WallBudgetReached(f"wall budget {self.budget_s:.0f} s spent after {after}")
+
+
+def check_stage(duration: float, generations: int, sigma0: float) -> None:
+    """Reject a curriculum stage with a non-positive or non-finite ``duration`` (s), fewer than one
+    generation or a non-positive ``sigma0`` (search units), naming the field."""
+    if not (duration > 0 and math.isfinite(duration)):
+        raise ValueError(f"stage duration must be a positive number of seconds, got {duration}")
+    if int(generations) < 1:
+        raise ValueError(f"stage generations must be >= 1, got {generations}")
+    if not sigma0 > 0:
+        raise ValueError(f"stage sigma0 must be > 0, got {sigma0}")
 
 
 @dataclasses.dataclass
@@ -197,3 +233,27 @@ def run_cma(evaluate: Callable[[np.ndarray], Evaluation | np.ndarray], x0: np.nd
     return CmaResult(best_x=np.asarray(res.xbest, dtype=float), best_j=float(res.fbest),
                      generations=len(history), evaluations=int(sum(r.x.shape[0] for r in history)),
                      stop=dict(es.stop()), history=history, resumed_from=resumed_from)
+
+
+def candidate_rows(res: CmaResult) -> list[tuple[GenerationRecord, int]]:
+    """Every candidate of a run as (generation record, row index), in evaluation order."""
+    return [(rec, i) for rec in res.history for i in range(rec.x.shape[0])]
+
+
+def by_cost(rows: list[tuple[GenerationRecord, int]]) -> list[tuple[GenerationRecord, int]]:
+    """The rows sorted by J, ties by generation then row (a stable, seed-independent order)."""
+    return sorted(rows, key=lambda r: (float(r[0].j[r[1]]), r[0].generation, r[1]))
+
+
+def distinct_x(rows: list[tuple[GenerationRecord, int]], k: int | None = None) -> list[tuple[GenerationRecord, int]]:
+    """The first occurrence of each distinct x (bitwise) among the rows, in their order; at most k."""
+    seen: set[bytes] = set()
+    out = []
+    for rec, i in rows:
+        key = rec.x[i].tobytes()
+        if key not in seen:
+            seen.add(key)
+            out.append((rec, i))
+        if k is not None and len(out) == k:
+            break
+    return out

@@ -25,12 +25,14 @@ def joint_label(args: argparse.Namespace) -> str:
     return tag.replace(".", "p")
 
 
-def _per_stage(values: Any, n: int, name: str) -> list:
+def per_stage(values: Any, n: int, name: str, command: str = "joint") -> list:
+    """One value per curriculum stage: a single value repeated n times, else exactly n values
+    (else SystemExit naming ``stance-optimize <command>`` and the option ``name``)."""
     vals = list(values)
     if len(vals) == 1:
         return vals * n
     if len(vals) != n:
-        raise SystemExit(f"stance-optimize joint: {name} needs 1 or {n} values (one per stage), got {len(vals)}")
+        raise SystemExit(f"stance-optimize {command}: {name} needs 1 or {n} values (one per stage), got {len(vals)}")
     return vals
 
 
@@ -52,8 +54,8 @@ def seed_channels(args: argparse.Namespace, preset: Any) -> Any:
 def settings_from_args(args: argparse.Namespace, channel_fields: dict | None = None) -> Any:
     from .joint_design import JointSettings, Stage
     n = len(args.stages)
-    gens = _per_stage(args.stage_generations, n, "--stage-generations")
-    sigmas = _per_stage(args.stage_sigmas, n, "--stage-sigmas")
+    gens = per_stage(args.stage_generations, n, "--stage-generations")
+    sigmas = per_stage(args.stage_sigmas, n, "--stage-sigmas")
     try:
         stages = tuple(Stage(float(d), int(g), float(s)) for d, g, s in zip(args.stages, gens, sigmas))
         return JointSettings(stages=stages, popsize=args.popsize, seed=args.seed, uff_param=args.uff_param,

@@ -59,7 +59,8 @@ import numpy as np
 from stance_controller.episode import CLAMP, W_FAIL, W_STABILITY, episode_cost
 
 from . import checkpoint as ckpt
-from .cma_loop import CmaResult, CmaSettings, Evaluation, GenerationRecord, run_cma
+from .cma_loop import (CmaResult, CmaSettings, Evaluation, GenerationRecord, WallBudget, WallBudgetReached,
+                       by_cost, candidate_rows, check_stage, distinct_x, run_cma)
 from .gain_design import LOG_FLOOR
 from .progress import Observer, Progress, StopRequested
 
@@ -76,10 +77,6 @@ LOGIT_EPS = 1e-3
 VALIDATION_VERSION = 1
 
 
-class WallBudgetReached(RuntimeError):
-    """The run stopped after a generation because its wall-time budget was spent (resume to go on)."""
-
-
 @dataclasses.dataclass(frozen=True)
 class Stage:
     """One curriculum stage: episode ``duration`` (s), CMA-ES ``generations``, ``sigma0`` (search units)."""
@@ -89,12 +86,7 @@ class Stage:
     sigma0: float
 
     def __post_init__(self) -> None:
-        if not (self.duration > 0 and math.isfinite(self.duration)):
-            raise ValueError(f"stage duration must be a positive number of seconds, got {self.duration}")
-        if int(self.generations) < 1:
-            raise ValueError(f"stage generations must be >= 1, got {self.generations}")
-        if not self.sigma0 > 0:
-            raise ValueError(f"stage sigma0 must be > 0, got {self.sigma0}")
+        check_stage(self.duration, self.generations, self.sigma0)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -384,22 +376,9 @@ def joint_objective(problem: JointProblem, episodes: Callable[[Any], Any], param
     return evaluate
 
 
-def _rows(res: CmaResult) -> list[tuple[GenerationRecord, int]]:
-    return [(rec, i) for rec in res.history for i in range(rec.x.shape[0])]
-
-
 def holders(res: CmaResult, duration: float) -> list[tuple[GenerationRecord, int]]:
     """Candidates of a stage that held the whole episode, lowest J first (first occurrence of an x)."""
-    rows = [(rec, i) for rec, i in _rows(res) if rec.info["t_fail"][i] >= duration]
-    rows.sort(key=lambda r: (float(r[0].j[r[1]]), r[0].generation, r[1]))
-    seen: set[bytes] = set()
-    out = []
-    for rec, i in rows:
-        key = rec.x[i].tobytes()
-        if key not in seen:
-            seen.add(key)
-            out.append((rec, i))
-    return out
+    return distinct_x(by_cost([(rec, i) for rec, i in candidate_rows(res) if rec.info["t_fail"][i] >= duration]))
 
 
 def stage_start(res: CmaResult, duration: float) -> np.ndarray:
@@ -408,7 +387,7 @@ def stage_start(res: CmaResult, duration: float) -> np.ndarray:
     if h:
         rec, i = h[0]
         return rec.x[i].copy()
-    rec, i = min(_rows(res), key=lambda r: (float(r[0].j[r[1]]), r[0].generation, r[1]))
+    rec, i = by_cost(candidate_rows(res))[0]
     return rec.x[i].copy()
 
 
@@ -433,8 +412,7 @@ def pick_for_validation(res: CmaResult, duration: float, k: int) -> list[tuple[G
     candidates when nothing held."""
     h = holders(res, duration)
     if not h:
-        rows = sorted(_rows(res), key=lambda r: (float(r[0].j[r[1]]), r[0].generation, r[1]))
-        return rows[:k]
+        return by_cost(candidate_rows(res))[:k]
     norm = np.array([rec.info["u_ff_norm"][i] for rec, i in h])
     stab = np.array([rec.info["j_stability"][i] for rec, i in h])
     front = sorted(pareto_front(norm, stab).tolist())[:k]  # h is J-sorted: lowest-J members first
@@ -520,14 +498,11 @@ def run_joint(problem: JointProblem, make_episodes: Callable[[Any], Callable[[An
     ``observer`` gets every generation's progress (after its checkpoint); a
     :class:`~.progress.StopRequested` it raises stops the run the same way.
     """
-    t_start = time.monotonic()
+    budget = WallBudget(wall_budget_s)
     run = pathlib.Path(run_dir) if run_dir is not None else None
     param = JointParametrisation(problem, settings.uff_param, settings.hold_norm, tuple(settings.channels),
                                  tuple(settings.channel_groups))
     stds = [settings.sigma_uff] * N_PAIRS + [1.0] * N_GAINS + [1.0] * param.channel_index.size
-
-    def over_budget() -> bool:
-        return wall_budget_s is not None and time.monotonic() - t_start > wall_budget_s
 
     def on_generation(rec: GenerationRecord, es: Any) -> None:
         if progress:
@@ -535,8 +510,7 @@ def run_joint(problem: JointProblem, make_episodes: Callable[[Any], Callable[[An
             print(f"joint[{problem.label}]   gen {rec.generation}: lowest J {rec.j[i]:.6g} (Σc² "
                   f"{rec.info['u_ff_norm'][i]:.3f}, T_fail {rec.info['t_fail'][i]:.2f} s), "
                   f"{int(np.sum(rec.info['t_fail'] >= duration))}/{len(rec.j)} held, {rec.wall_s:.1f} s", flush=True)
-        if over_budget():
-            raise WallBudgetReached(f"wall budget {wall_budget_s:.0f} s spent after generation {rec.generation}")
+        budget.check(f"generation {rec.generation}")
 
     results: list[CmaResult] = []
     x0 = param.x0()
@@ -554,8 +528,8 @@ def run_joint(problem: JointProblem, make_episodes: Callable[[Any], Callable[[An
                           metadata={"label": problem.label, "stage": k, "duration": duration})
             results.append(res)
             x0 = stage_start(res, duration)
-            if over_budget() and k + 1 < len(settings.stages):
-                raise WallBudgetReached(f"wall budget {wall_budget_s:.0f} s spent after stage {k + 1}")
+            if k + 1 < len(settings.stages):
+                budget.check(f"stage {k + 1}")
         last, duration = results[-1], settings.stages[-1].duration
         picks = pick_for_validation(last, duration, int(settings.validate_top))
         vpath = run / f"joint_{problem.label}_validation.pkl" if run else None
@@ -564,7 +538,7 @@ def run_joint(problem: JointProblem, make_episodes: Callable[[Any], Callable[[An
     except (WallBudgetReached, StopRequested) as exc:
         if progress:
             print(f"joint[{problem.label}]: {exc}; continue with --resume", flush=True)
-        return JointResult(results, [], False, time.monotonic() - t_start)
+        return JointResult(results, [], False, budget.elapsed())
     cands = [candidate_record(rec, i, len(results) - 1, duration, validation, k) for k, (rec, i) in enumerate(picks)]
-    return JointResult(results, cands, True, time.monotonic() - t_start)
+    return JointResult(results, cands, True, budget.elapsed())
 

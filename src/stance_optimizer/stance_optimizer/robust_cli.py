@@ -29,6 +29,8 @@ from typing import Any
 
 import numpy as np
 
+from .joint_cli import per_stage
+
 #: the noise flags: EpisodeConfig field → help
 NOISE_FLAGS = {"sensory_noise": "SD on L, × L0", "sensory_velocity_noise": "SD on L̇, × V_max",
                "motor_noise": "SD on the excitation", "noise_cutoff_hz": "low-pass of every noise, Hz (0 = white)",
@@ -91,15 +93,6 @@ def _fail(msg: str) -> SystemExit:
     return SystemExit(f"stance-optimize robust: {msg}")
 
 
-def _per_stage(values: Any, n: int, name: str) -> list:
-    vals = list(values)
-    if len(vals) == 1:
-        return vals * n
-    if len(vals) != n:
-        raise _fail(f"{name} needs 1 or {n} values (one per stage), got {len(vals)}")
-    return vals
-
-
 def condition_sets(args: argparse.Namespace) -> dict[str, tuple]:
     """The named condition sets (corners, nine, ensemble) of the arguments."""
     from .robust_ensemble import CORNERS, NINE_CELLS, parse_condition, product_conditions
@@ -123,10 +116,10 @@ def settings_from_args(args: argparse.Namespace, sets: dict[str, tuple], noisy_o
     from .robust_design import RobustSettings, RobustStage
     from .robust_ensemble import Condition
     n = len(args.stages)
-    gens = _per_stage(args.stage_generations, n, "--stage-generations")
-    sigmas = _per_stage(args.stage_sigmas, n, "--stage-sigmas")
+    gens = per_stage(args.stage_generations, n, "--stage-generations", "robust")
+    sigmas = per_stage(args.stage_sigmas, n, "--stage-sigmas", "robust")
     default_sets = ["ensemble"] * n if sets["ensemble"] else (["corners"] * (n - 1) + ["nine"])
-    names = _per_stage(args.stage_conditions or default_sets, n, "--stage-conditions")
+    names = per_stage(args.stage_conditions or default_sets, n, "--stage-conditions", "robust")
     if "ensemble" in names + [args.validate_set] and not sets["ensemble"]:
         raise _fail("the 'ensemble' set is empty: give --conditions or --strengths/--extra-delays-ms/--seeds")
     vseeds = args.seeds if args.validate_seeds is None else args.validate_seeds

@@ -31,14 +31,14 @@ from __future__ import annotations
 import dataclasses
 import math
 import pathlib
-import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 
 from . import checkpoint as ckpt
-from .cma_loop import CmaResult, CmaSettings, Evaluation, GenerationRecord, run_cma
+from .cma_loop import (CmaResult, CmaSettings, Evaluation, GenerationRecord, WallBudget, WallBudgetReached,
+                       by_cost, candidate_rows, check_stage, distinct_x, run_cma)
 from .progress import Progress
 from .robust_ensemble import CORNERS, NINE_CELLS, Condition, aggregate, condition_config, parse_aggregate, shortfall
 from .robust_param import RobustParametrisation
@@ -55,10 +55,6 @@ VALIDATION_VERSION = 1
 MakeEpisodes = Callable[..., Callable[[Any], Any]]
 
 
-class WallBudgetReached(RuntimeError):
-    """The run stopped after a generation because its wall-time budget was spent (resume to go on)."""
-
-
 @dataclasses.dataclass(frozen=True)
 class RobustStage:
     """One curriculum stage: episode ``duration`` s, ``generations``, ``sigma0``, its ``conditions``."""
@@ -69,12 +65,7 @@ class RobustStage:
     conditions: tuple[Condition, ...]
 
     def __post_init__(self) -> None:
-        if not (self.duration > 0 and math.isfinite(self.duration)):
-            raise ValueError(f"stage duration must be a positive number of seconds, got {self.duration}")
-        if int(self.generations) < 1:
-            raise ValueError(f"stage generations must be >= 1, got {self.generations}")
-        if not self.sigma0 > 0:
-            raise ValueError(f"stage sigma0 must be > 0, got {self.sigma0}")
+        check_stage(self.duration, self.generations, self.sigma0)
         if not self.conditions:
             raise ValueError("a stage needs at least one condition")
 
@@ -213,23 +204,9 @@ def robust_objective(param: RobustParametrisation, make_episodes: MakeEpisodes, 
     return evaluate
 
 
-def _rows(res: CmaResult) -> list[tuple[GenerationRecord, int]]:
-    return [(rec, i) for rec in res.history for i in range(rec.x.shape[0])]
-
-
 def best_rows(res: CmaResult, k: int) -> list[tuple[GenerationRecord, int]]:
     """The k lowest-J candidates of a stage (first occurrence of each distinct x), lowest first."""
-    rows = sorted(_rows(res), key=lambda r: (float(r[0].j[r[1]]), r[0].generation, r[1]))
-    seen: set[bytes] = set()
-    out = []
-    for rec, i in rows:
-        key = rec.x[i].tobytes()
-        if key not in seen:
-            seen.add(key)
-            out.append((rec, i))
-        if len(out) == k:
-            break
-    return out
+    return distinct_x(by_cost(candidate_rows(res)), k)
 
 
 @dataclasses.dataclass
@@ -306,15 +283,11 @@ def run_robust(param: RobustParametrisation, make_episodes: MakeEpisodes, settin
                run_dir: str | pathlib.Path | None = None, label: str = "robust", resume: bool = False,
                progress: bool = True, wall_budget_s: float | None = None) -> RobustResult:
     """Run the curriculum and the validation (see the module docstring)."""
-    t_start = time.monotonic()
+    budget = WallBudget(wall_budget_s)
     run = pathlib.Path(run_dir) if run_dir is not None else None
 
-    def over_budget() -> bool:
-        return wall_budget_s is not None and time.monotonic() - t_start > wall_budget_s
-
     def on_generation(rec: GenerationRecord, es: Any) -> None:
-        if over_budget():
-            raise WallBudgetReached(f"wall budget {wall_budget_s:.0f} s spent after generation {rec.generation}")
+        budget.check(f"generation {rec.generation}")
 
     results: list[CmaResult] = []
     x0 = param.x0()
@@ -335,8 +308,8 @@ def run_robust(param: RobustParametrisation, make_episodes: MakeEpisodes, settin
             results.append(res)
             rec, i = best_rows(res, 1)[0]
             x0 = rec.x[i].copy()
-            if over_budget() and k + 1 < len(settings.stages):
-                raise WallBudgetReached(f"wall budget {wall_budget_s:.0f} s spent after stage {k + 1}")
+            if k + 1 < len(settings.stages):
+                budget.check(f"stage {k + 1}")
         picks = best_rows(results[-1], int(settings.validate_top))
         X = np.array([rec.x[i] for rec, i in picks])
         stage_j: list[float | None] = [float(rec.j[i]) for rec, i in picks]
@@ -347,8 +320,8 @@ def run_robust(param: RobustParametrisation, make_episodes: MakeEpisodes, settin
     except WallBudgetReached as exc:
         if progress:
             print(f"robust[{label}]: {exc}; continue with --resume", flush=True)
-        return RobustResult(results, [], False, time.monotonic() - t_start)
+        return RobustResult(results, [], False, budget.elapsed())
     cands = [candidate_record(X[k], stage_j[k], ev, k, settings.validate_conditions, settings.validate_duration)
              for k in range(X.shape[0])]
     cands.sort(key=lambda c: c["J"])
-    return RobustResult(results, cands, True, time.monotonic() - t_start)
+    return RobustResult(results, cands, True, budget.elapsed())

@@ -357,8 +357,9 @@ def _pass_check(w, beta, n):
 
 @jit
 def muscle_row_compliant_ws(L, a, xp, xpp, cm, tab, par, beta, inv_dt, a_min, tol, fixed_iters,
-                            max_extra, x_out, ft_out, vel_out, w):
+                            max_extra, out, w):
     """:func:`muscle_row_compliant` with the scratch of :func:`muscle_workspace` given (w)."""
+    x_out, ft_out, vel_out = out
     M = L.shape[0]
     B = _BLOCK
     extra = 0
@@ -402,13 +403,14 @@ def muscle_row_compliant_ws(L, a, xp, xpp, cm, tab, par, beta, inv_dt, a_min, to
 
 @jit
 def muscle_row_compliant(L, a, xp, xpp, cm, tab, par, beta, inv_dt, a_min, tol, fixed_iters,
-                         max_extra, x_out, ft_out, vel_out):
+                         max_extra, out):
     """One backward-Euler fibre step of the M compliant muscles of one simulation.
 
     L (M,) MT length m; a (M,) activation (clipped to [a_min, 1]); xp, xpp (M,) fibre length at
     the last two steps m; cm (9, M) per-muscle constants (``MUSCLE_CONST_ROWS``); tab, par the
-    stacked curve tables of :func:`muscle_tables`; inv_dt 1/s. Writes fibre length x_out m,
-    tendon force ft_out N and fibre velocity vel_out m/s; returns how many entries needed the
+    stacked curve tables of :func:`muscle_tables`; inv_dt 1/s. ``out`` = (x_out, ft_out, vel_out),
+    three (M,) arrays it writes: fibre length m, tendon force N and fibre velocity m/s (a tuple of
+    arrays, so the call stays within 15 arguments at no cost). Returns how many entries needed the
     safeguarded phase. Warm start: linear extrapolation 2·xp − xpp, clipped to the bracket.
     ``fixed_iters`` Newton sweeps run over the muscles as structure-of-arrays passes, then one
     residual pass checks convergence (its tendon-force value is the output force); the rare
@@ -416,7 +418,7 @@ def muscle_row_compliant(L, a, xp, xpp, cm, tab, par, beta, inv_dt, a_min, tol, 
     (:func:`muscle_workspace`) and calls :func:`muscle_row_compliant_ws`.
     """
     return muscle_row_compliant_ws(L, a, xp, xpp, cm, tab, par, beta, inv_dt, a_min, tol, fixed_iters,
-                                   max_extra, x_out, ft_out, vel_out, muscle_workspace(cm))
+                                   max_extra, out, muscle_workspace(cm))
 
 
 @jit
@@ -559,6 +561,17 @@ def activation_workspace(M):
 
 
 @jit
+def _store_reduction(x, j, w, iw):
+    """Entry j of a block: the exp argument x and its range reduction (:func:`_exp_reduce`)."""
+    B = _BLOCK
+    w[_A_X * B + j] = x
+    r, ki, fast = _exp_reduce(x)
+    w[_A_R * B + j] = r
+    iw[_AI_K * B + j] = ki
+    iw[_AI_FAST * B + j] = 1 if fast else 0
+
+
+@jit
 def _act_pass_first(a, u, j0, n, dt, t_act, t_dact, a_min, w, iw):
     """Clipped a and u, the branch and τ1 of each entry; reduction of x = −dt/(2·τ1)."""
     B = _BLOCK
@@ -572,11 +585,7 @@ def _act_pass_first(a, u, j0, n, dt, t_act, t_dact, a_min, w, iw):
         w[_A_U * B + j] = uj
         w[_A_DIFF * B + j] = aj - uj
         w[_A_ACT * B + j] = 1.0 if act else 0.0
-        w[_A_X * B + j] = x
-        r, ki, fast = _exp_reduce(x)
-        w[_A_R * B + j] = r
-        iw[_AI_K * B + j] = ki
-        iw[_AI_FAST * B + j] = 1 if fast else 0
+        _store_reduction(x, j, w, iw)
 
 
 @jit
@@ -608,11 +617,7 @@ def _act_pass_second(n, dt, t_act, t_dact, w, iw):
         s = 0.5 + 1.5 * a_half
         tau2 = t_act * s if w[_A_ACT * B + j] != 0.0 else t_dact / s
         x = -dt / tau2
-        w[_A_X * B + j] = x
-        r, ki, fast = _exp_reduce(x)
-        w[_A_R * B + j] = r
-        iw[_AI_K * B + j] = ki
-        iw[_AI_FAST * B + j] = 1 if fast else 0
+        _store_reduction(x, j, w, iw)
 
 
 @jit

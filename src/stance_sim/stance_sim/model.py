@@ -61,6 +61,15 @@ class Spheres:
     radius: np.ndarray
 
 
+def _joint_addresses(table: str, names: tuple[str, ...]) -> functools.cached_property:
+    """A cached, read-only property: the entries of the MuJoCo per-joint address table ``table``
+    (``jnt_qposadr`` / ``jnt_dofadr``) of the named joints, in ``names`` order."""
+    def get(self: "StanceModel") -> np.ndarray:
+        column = getattr(self.mj_model, table)
+        return _ro(np.array([column[self._jid(n)] for n in names]))
+    return functools.cached_property(get)
+
+
 @dataclass(frozen=True)
 class StanceModel:
     """The stance model: MuJoCo model, muscle table and indices. Arrays are read-only."""
@@ -97,21 +106,10 @@ class StanceModel:
             raise ModelError(f"{self.xml_path.name}: joint '{name}' missing")
         return i
 
-    @functools.cached_property
-    def joint_qpos_adr(self) -> np.ndarray:
-        return _ro(np.array([self.mj_model.jnt_qposadr[self._jid(n)] for n in JOINT_NAMES]))
-
-    @functools.cached_property
-    def joint_dof_adr(self) -> np.ndarray:
-        return _ro(np.array([self.mj_model.jnt_dofadr[self._jid(n)] for n in JOINT_NAMES]))
-
-    @functools.cached_property
-    def pelvis_qpos_adr(self) -> np.ndarray:
-        return _ro(np.array([self.mj_model.jnt_qposadr[self._jid(n)] for n in PELVIS_NAMES]))
-
-    @functools.cached_property
-    def pelvis_dof_adr(self) -> np.ndarray:
-        return _ro(np.array([self.mj_model.jnt_dofadr[self._jid(n)] for n in PELVIS_NAMES]))
+    joint_qpos_adr = _joint_addresses("jnt_qposadr", JOINT_NAMES)
+    joint_dof_adr = _joint_addresses("jnt_dofadr", JOINT_NAMES)
+    pelvis_qpos_adr = _joint_addresses("jnt_qposadr", PELVIS_NAMES)
+    pelvis_dof_adr = _joint_addresses("jnt_dofadr", PELVIS_NAMES)
 
     @functools.cached_property
     def foot_body_ids(self) -> tuple[int, int]:

@@ -24,6 +24,7 @@ World frame: x anterior, y left, z up; ground plane z = 0. SI units.
 from __future__ import annotations
 
 import concurrent.futures
+import dataclasses
 import os
 from dataclasses import dataclass, field
 
@@ -113,6 +114,28 @@ def ground_shift_track(start: float, displacement: float, duration: float, dt: f
     return displacement * 0.5 * (1.0 - np.cos(np.pi * s))
 
 
+@dataclass(frozen=True)
+class PlantOptions:
+    """How a :class:`Plant` is set up besides its model and n_sims (SI units; each field is
+    described under :class:`Plant`'s Args). ``Plant(model, B, dt=…)`` and
+    ``Plant(model, B, PlantOptions(dt=…))`` are the same plant."""
+
+    dt: float = 0.0005
+    control_period: float = 0.001
+    tendon: str = "compliant"
+    contact: ContactParams | None = None
+    nthread: int | None = None
+    failure_spheres: tuple[str, ...] | None = None
+    muscle_params: MuscleParams | None = None
+    backend: str | None = None
+    limit_forces: bool | None = None
+    freeze_failed: bool = True
+    newton_iters: int | None = None
+    motor_noise: NoiseChannel | None = None
+    motor_noise_mode: str = "additive"
+    noise_seed: int | np.ndarray = 0
+
+
 class Plant:
     """B simulations of the stance model, advanced one control tick at a time.
 
@@ -145,38 +168,49 @@ class Plant:
     :meth:`set_ground_track` (support-surface translation).
     """
 
-    def __init__(
-        self,
-        model: StanceModel,
-        n_sims: int = 1,
-        dt: float = 0.0005,
-        control_period: float = 0.001,
-        tendon: str = "compliant",
-        contact: ContactParams | None = None,
-        nthread: int | None = None,
-        failure_spheres: tuple[str, ...] | None = None,
-        muscle_params: MuscleParams | None = None,
-        backend: str | None = None,
-        limit_forces: bool | None = None,
-        freeze_failed: bool = True,
-        newton_iters: int | None = None,
-        motor_noise: NoiseChannel | None = None,
-        motor_noise_mode: str = "additive",
-        noise_seed: int | np.ndarray = 0,
-    ) -> None:
+    def __init__(self, model: StanceModel, n_sims: int = 1, options: PlantOptions | None = None,
+                 **keywords) -> None:
+        """``keywords``: any :class:`PlantOptions` field (dt=…, tendon=…, …); they override ``options``."""
+        unknown = sorted(set(keywords) - {f.name for f in dataclasses.fields(PlantOptions)})
+        if unknown:
+            raise TypeError(f"Plant() got unexpected keyword arguments {unknown}")
+        opts = dataclasses.replace(options or PlantOptions(), **keywords)
         if n_sims < 1:
             raise ValueError(f"n_sims must be >= 1, got {n_sims}")
-        if not (dt > 0 and np.isfinite(dt)):
-            raise ValueError(f"dt must be a positive number of seconds, got {dt}")
+        if not (opts.dt > 0 and np.isfinite(opts.dt)):
+            raise ValueError(f"dt must be a positive number of seconds, got {opts.dt}")
+        self.options = opts
         self.model = model
         self.n_sims = int(n_sims)
-        self.dt = float(dt)
-        self.control_period = float(control_period)
+        self.dt = float(opts.dt)
+        self.control_period = float(opts.control_period)
         self.substeps = ticks(self.control_period, self.dt)
         if self.substeps < 1:
             raise ValueError("control_period must be at least one physics step")
-        self.contact = contact or ContactParams()
-        self.backend = select_backend(backend)
+        self.contact = opts.contact or ContactParams()
+        self.backend = select_backend(opts.backend)
+        mjm = self._load_mujoco(model)
+        self.nthread = min(self.n_sims, 2) if opts.nthread is None else (os.cpu_count() or 1) if opts.nthread == 0 \
+            else int(opts.nthread)
+        if self.nthread < 1:
+            raise ValueError(f"nthread must be >= 0, got {opts.nthread}")
+        self._bind_muscles(model, mjm, opts)
+        self._bind_contact_spheres(model, mjm, opts.failure_spheres)
+        self._bind_limits_and_joints(model, mjm, opts.limit_forces)
+        self._allocate_state(mjm, opts.freeze_failed)
+        self._set_motor_noise(opts.motor_noise, opts.motor_noise_mode, opts.noise_seed)
+        self.time = 0.0
+        self._k = 0
+        self._last_sensing: Sensing | None = None
+        self._reset_done = False
+        self._pool: concurrent.futures.ThreadPoolExecutor | None = None
+        if self.backend == "numpy":
+            from .reference import ReferencePhysics
+
+            self._reference = ReferencePhysics(self)
+
+    def _load_mujoco(self, model: StanceModel) -> mujoco.MjModel:
+        """The MuJoCo model at this plant's dt (auto-reset off), a scratch MjData and one MjData a simulation."""
         mjm = mujoco.MjModel.from_xml_path(str(model.xml_path))
         mjm.opt.timestep = self.dt
         # a non-finite state must stay visible (→ 'diverged'), not be silently reset to qpos0
@@ -189,11 +223,10 @@ class Plant:
         self.mj_model = mjm
         self._scratch = mujoco.MjData(mjm)
         self.data = [mujoco.MjData(mjm) for _ in range(self.n_sims)]
-        self.nthread = min(self.n_sims, 2) if nthread is None else (os.cpu_count() or 1) if nthread == 0 \
-            else int(nthread)
-        if self.nthread < 1:
-            raise ValueError(f"nthread must be >= 0, got {nthread}")
+        return mjm
 
+    def _bind_muscles(self, model: StanceModel, mjm: mujoco.MjModel, opts: PlantOptions) -> None:
+        """Tendon/actuator ids of every muscle, the muscle parameters and the reference muscle model."""
         self.n_muscles = len(model.muscle_names)
         self._tendon_ids = np.array(
             [mujoco.mj_name2id(mjm, mujoco.mjtObj.mjOBJ_TENDON, n) for n in model.muscle_names])
@@ -202,16 +235,20 @@ class Plant:
         if (self._tendon_ids < 0).any() or (self._actuator_ids < 0).any():
             missing = [n for n, t, a in zip(model.muscle_names, self._tendon_ids, self._actuator_ids) if t < 0 or a < 0]
             raise ModelError(f"model {model.xml_path} lacks tendon/actuator for muscles {missing[:5]}")
-        self.muscle_params = muscle_params if muscle_params is not None else MuscleParams.from_arrays(
+        self.muscle_params = opts.muscle_params if opts.muscle_params is not None else MuscleParams.from_arrays(
             **model.params, names=model.muscle_names)
+        tendon = opts.tendon
         if tendon not in ("compliant", "rigid"):
             raise ModelError(f"tendon must be 'compliant' or 'rigid', got {tendon!r}")
         self.tendon = tendon
         # the reference muscle model: its constants and tables are the compiled kernel's inputs
         self.muscles = MillardMuscles(self.muscle_params, 1, self.dt, tendon=tendon,
-                                      **({} if newton_iters is None else {"newton_iters": newton_iters}))
+                                      **({} if opts.newton_iters is None else {"newton_iters": opts.newton_iters}))
         self.vmax_mps = np.asarray(self.muscle_params.vmax) * np.asarray(self.muscle_params.l_o)
 
+    def _bind_contact_spheres(self, model: StanceModel, mjm: mujoco.MjModel,
+                              failure_spheres: tuple[str, ...] | None) -> None:
+        """Contact sphere sites, bodies, radii and feet; the failure spheres and the failure labels."""
         sp = model.spheres
         self._sphere_site_ids = np.asarray(sp.site_ids, dtype=np.int64)
         self._sphere_body_ids = np.asarray(sp.body_ids, dtype=np.int64)
@@ -231,6 +268,8 @@ class Plant:
         self.failure_labels = ("diverged", "com_low") + tuple(
             self.sphere_names[k].replace("sphere_", "") + "_off" for k in self._fail_sphere_idx)
 
+    def _bind_limits_and_joints(self, model: StanceModel, mjm: mujoco.MjModel, limit_forces: bool | None) -> None:
+        """The coordinate limit forces and their addresses, the joint/pelvis addresses and the body masses."""
         card_limits = model.card.get("limit_forces", {}) if isinstance(model.card, dict) else {}
         if limit_forces is False:
             card_limits = {}
@@ -248,7 +287,8 @@ class Plant:
         self._total_mass = float(self._body_mass.sum())
         self._body_root = np.asarray(mjm.body_rootid, dtype=np.int64)
 
-        # ---- per-simulation state (tick.py's arrays)
+    def _allocate_state(self, mjm: mujoco.MjModel, freeze_failed: bool) -> None:
+        """The per-simulation state arrays of :mod:`stance_sim.tick`, the MjData addresses, no perturbations."""
         B, M, S = self.n_sims, self.n_muscles, len(self.sphere_names)
         self.act = np.full((B, M), ACTIVATION_MIN)
         self.exc = np.full((B, M), ACTIVATION_MIN)
@@ -269,25 +309,20 @@ class Plant:
         #: perturbations (see stance_sim.tick): pushes (B, P, 6) and a support-surface track (N, 2)
         self.push = np.zeros((B, 0, 6))
         self.ground = np.zeros((0, 2))
+
+    def _set_motor_noise(self, motor_noise: NoiseChannel | None, motor_noise_mode: str,
+                         noise_seed: int | np.ndarray) -> None:
+        """The motor noise channel, its mode and one checked seed per simulation."""
         if motor_noise_mode not in MOTOR_MODES:
             raise ValueError(f"motor_noise_mode must be one of {MOTOR_MODES}, got {motor_noise_mode!r}")
         self.motor_noise = motor_noise or NoiseChannel()
         self.motor_noise_mode = motor_noise_mode
-        seeds = np.broadcast_to(np.asarray(noise_seed, dtype=object), (B,))
+        seeds = np.broadcast_to(np.asarray(noise_seed, dtype=object), (self.n_sims,))
         self.noise_seeds = np.array([check_seed(s) for s in seeds], dtype=np.int64)
         par = np.concatenate([self.motor_noise.packed(self.control_period),
                               [float(MOTOR_MODES.index(motor_noise_mode))]])
         #: (seeds (B,), [sd, a, b, mode], filter state (B, M)) of the motor noise (stance_sim.tick)
-        self.motor = (self.noise_seeds, par, np.zeros((B, M)))
-        self.time = 0.0
-        self._k = 0
-        self._last_sensing: Sensing | None = None
-        self._reset_done = False
-        self._pool: concurrent.futures.ThreadPoolExecutor | None = None
-        if self.backend == "numpy":
-            from .reference import ReferencePhysics
-
-            self._reference = ReferencePhysics(self)
+        self.motor = (self.noise_seeds, par, np.zeros((self.n_sims, self.n_muscles)))
 
     # ------------------------------------------------------------------ compiled-kernel inputs
     def layout(self) -> tick.PlantLayout:

@@ -142,10 +142,7 @@ def channels_numpy(d, spec_i: np.ndarray, spec_f: np.ndarray, period: float, out
 @jit
 def pitch_of(q):
     """HAT pitch (rad, + forward lean) from a quaternion (w, x, y, z): atan2(R₀₂, R₂₂)."""
-    w = q[0]
-    x = q[1]
-    y = q[2]
-    z = q[3]
+    w, x, y, z = q[0], q[1], q[2], q[3]
     r02 = 2.0 * (x * z + w * y)
     r22 = 1.0 - 2.0 * (x * x + y * y)
     return math.atan2(r02, r22)
@@ -154,10 +151,7 @@ def pitch_of(q):
 @jit
 def pitch_rate_of(q, gyro):
     """HAT pitch rate (rad/s): the world-frame y component of the body rate ``gyro`` (R·ω)_y."""
-    w = q[0]
-    x = q[1]
-    y = q[2]
-    z = q[3]
+    w, x, y, z = q[0], q[1], q[2], q[3]
     r10 = 2.0 * (x * y + w * z)
     r11 = 1.0 - 2.0 * (x * x + z * z)
     r12 = 2.0 * (y * z - w * x)

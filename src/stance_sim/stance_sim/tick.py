@@ -200,7 +200,7 @@ def plant_tick(pk, b, u):
         if idim[_COMPLIANT]:
             status[b, 4] += kernels.muscle_row_compliant_ws(L, act[b], fib[b, 0], fib[b, 1], cm, tab, par, fpar[_BETA],
                                                             1.0 / dt, a_min, fpar[_TOL], idim[_FIXED_ITERS],
-                                                            idim[_MAX_EXTRA], x_new, ft[b], v_new, mw)
+                                                            idim[_MAX_EXTRA], (x_new, ft[b], v_new), mw)
         else:
             kernels.muscle_row_rigid(L, Ld, act[b], cm, tab, par, fpar[_BETA], a_min, x_new, ft[b], v_new)
         for j in range(M):
