@@ -124,16 +124,9 @@ def _finite(x: Any) -> Any:
     return x
 
 
-def build(args: argparse.Namespace):
-    """(model, EpisodeSpec, EpisodeConfig, info dict) for parsed arguments; UserInputError on bad input."""
-    from stance_sim.model import load_model  # noqa: PLC0415
-
-    from .episode import EpisodeConfig, EpisodeSpec  # noqa: PLC0415
-    from .gains import GAIN_NAMES, expand_gains, gains_to_array, pd_pattern  # noqa: PLC0415
-    from .neural import expand_pairs  # noqa: PLC0415
-    from .preset import load_preset  # noqa: PLC0415
-
-    period = 0.001
+def _check_args(args: argparse.Namespace, period: float) -> tuple[float | None, float | None, list[tuple]]:
+    """The checks that need no model: (feedback delay s, transmission delay s, pushes) of the
+    arguments (a delay None where not given); UserInputError naming the option."""
     if not (math.isfinite(args.duration) and args.duration > 0):
         raise UserInputError(f"--duration: must be a positive number of seconds, got {args.duration!r}")
     tau_fb = _delay_s(args.feedback_delay_ms, "feedback-delay-ms", period)
@@ -162,26 +155,52 @@ def build(args: argparse.Namespace):
         raise UserInputError("--out: records copy 0 only; run it with --batch 1")
     if args.posture is not None and not all(math.isfinite(v) and abs(v) <= 180 for v in args.posture):
         raise UserInputError(f"--posture: angles must be finite degrees within ±180, got {args.posture}")
-    model = load_model()
-    M = len(model.muscle_names)
-    spheres = None
-    if args.failure_spheres is not None:
-        names = [n for a in args.failure_spheres for n in a.split(",") if n]
-        if names == ["none"]:
-            spheres = ()
-        else:
-            known = set(model.spheres.names)
-            unknown = [n for n in names if n not in known]
-            if unknown or not names:
-                raise UserInputError(f"--failure-spheres: unknown spheres {unknown} (known: "
-                                 f"{sorted(known)}, or 'none')")
-            spheres = tuple(names)
-    window = None
-    info: dict[str, Any] = {}
-    from .channels import Channels  # noqa: PLC0415
-    channels = Channels()
+    return tau_fb, tau_tr, pushes
+
+
+def _failure_spheres(args: argparse.Namespace, model) -> tuple[str, ...] | None:
+    """--failure-spheres as sphere names (() for 'none', None when not given)."""
+    if args.failure_spheres is None:
+        return None
+    names = [n for a in args.failure_spheres for n in a.split(",") if n]
+    if names == ["none"]:
+        return ()
+    known = set(model.spheres.names)
+    unknown = [n for n in names if n not in known]
+    if unknown or not names:
+        raise UserInputError(f"--failure-spheres: unknown spheres {unknown} (known: "
+                             f"{sorted(known)}, or 'none')")
+    return tuple(names)
+
+
+def _check_push_bodies(model, pushes: list[tuple]) -> None:
+    """Every --push body must be a body of the model."""
+    if not pushes:
+        return
+    import mujoco  # noqa: PLC0415
+    mjm = mujoco.MjModel.from_xml_path(str(model.xml_path))
+    for body, *_ in pushes:
+        if mujoco.mj_name2id(mjm, mujoco.mjtObj.mjOBJ_BODY, body) < 0:
+            raise UserInputError(f"--push: no body {body!r} (bodies: "
+                                 f"{[mjm.body(i).name for i in range(1, mjm.nbody)]})")
+
+
+def _controller(args: argparse.Namespace, model, period: float, tau_fb: float | None,
+                tau_tr: float | None, info: dict[str, Any]) -> dict[str, Any]:
+    """The controller of the run: --preset, else --pd P D, else zero excitation. Returns u (1, M),
+    a0 (1, M), gains (·, G), q_init, q_obj (7,) rad, the activation window (s, s) or None, the
+    noise defaults, the channels and the delays (s; None where neither option nor preset gives
+    one); writes the mode into ``info``."""
     from stance_sim.preset import NOISE_DEFAULTS  # noqa: PLC0415
-    preset_noise: dict[str, Any] = dict(NOISE_DEFAULTS)
+
+    from .channels import Channels  # noqa: PLC0415
+    from .gains import GAIN_NAMES, gains_to_array, pd_pattern  # noqa: PLC0415
+    from .neural import expand_pairs  # noqa: PLC0415
+    from .preset import load_preset  # noqa: PLC0415
+
+    c: dict[str, Any] = dict(window=None, channels=Channels(), noise=dict(NOISE_DEFAULTS), tau_fb=tau_fb,
+                             tau_tr=tau_tr)
+    M = len(model.muscle_names)
     if args.preset is not None:
         path = Path(args.preset)
         if not path.is_file():
@@ -189,67 +208,93 @@ def build(args: argparse.Namespace):
         pre = load_preset(path, pair_names=list(model.pair_names), period=period)
         if pre.u_ff is None:
             raise UserInputError(f"--preset: {str(path)!r} is kind {pre.kind!r} and has no u_ff")
-        u = expand_pairs(pre.u_ff_array(list(model.pair_names)), model.pair_index)
-        gains = np.atleast_2d(pre.gains_array())
-        q_init, q_obj = pre.posture_array("initial"), pre.posture_array("objective")
-        a0 = u.copy()
+        c["u"] = expand_pairs(pre.u_ff_array(list(model.pair_names)), model.pair_index)
+        c["gains"] = np.atleast_2d(pre.gains_array())
+        c["q_init"], c["q_obj"] = pre.posture_array("initial"), pre.posture_array("objective")
+        c["a0"] = c["u"].copy()
         if pre.noise is not None:
-            preset_noise = dict(pre.noise, from_preset=True)
-        channels = Channels.from_preset(pre)
-        tau_fb = pre.tau_fb if tau_fb is None else tau_fb
-        tau_tr = pre.tau_trans if tau_tr is None else tau_tr
+            c["noise"] = dict(pre.noise, from_preset=True)
+        c["channels"] = Channels.from_preset(pre)
+        c["tau_fb"] = pre.tau_fb if tau_fb is None else tau_fb
+        c["tau_tr"] = pre.tau_trans if tau_tr is None else tau_tr
         info.update(mode="preset", preset=str(path), preset_name=pre.name)
     else:
-        u = np.zeros((1, M))
-        a0 = np.zeros((1, M))
+        c["u"] = np.zeros((1, M))
+        c["a0"] = np.zeros((1, M))
         if args.pd is not None:
             P, D = args.pd
             if not all(math.isfinite(v) and v >= 0 for v in (P, D)):
                 raise UserInputError(f"--pd: P and D must be finite and non-negative, got {args.pd}")
-            gains = gains_to_array(pd_pattern(P, D))
+            c["gains"] = gains_to_array(pd_pattern(P, D))
             if args.duration > PD_WINDOW[0]:
-                window = (PD_WINDOW[0], min(PD_WINDOW[1], args.duration))
+                c["window"] = (PD_WINDOW[0], min(PD_WINDOW[1], args.duration))
             info.update(mode="pd", P=P, D=D)
         else:
-            gains = np.zeros((1, len(GAIN_NAMES)))
+            c["gains"] = np.zeros((1, len(GAIN_NAMES)))
             info.update(mode="zero-excitation")
-        q_init = q_obj = model.posture_vector()
+        c["q_init"] = c["q_obj"] = model.posture_vector()
     if args.posture is not None:
-        q_init = q_obj = np.radians(np.asarray(args.posture, dtype=float))
+        c["q_init"] = c["q_obj"] = np.radians(np.asarray(args.posture, dtype=float))
+    return c
+
+
+def _episode_config(args: argparse.Namespace, period: float, c: dict[str, Any],
+                    spheres: tuple[str, ...] | None, pushes: list[tuple]):
+    """The EpisodeConfig of the run: the controller's delays and noise, overridden by the options."""
+    from .episode import EpisodeConfig  # noqa: PLC0415
+
+    preset_noise = c["noise"]
     record_every = args.record_every if args.record_every is not None else (1 if args.out else 0)
     noise = dict(preset_noise)
     for key in ("sensory_noise", "sensory_velocity_noise", "motor_noise", "motor_noise_mode", "noise_cutoff_hz"):
         if getattr(args, key) is not None:
             noise[key] = getattr(args, key)
     seed = args.seed if args.seed is not None else (noise["seed"] if preset_noise.get("from_preset") else None)
-    cfg = EpisodeConfig(duration=args.duration, control_period=period,
-                        tau_fb=DEFAULT_DELAY if tau_fb is None else tau_fb,
-                        tau_trans=DEFAULT_DELAY if tau_tr is None else tau_tr, tendon=args.tendon,
-                        activation_window=window, record_every=record_every,
-                        failure_spheres=spheres, seed=seed, sensory_noise=noise["sensory_noise"],
-                        sensory_velocity_noise=noise["sensory_velocity_noise"], motor_noise=noise["motor_noise"],
-                        motor_noise_mode=noise["motor_noise_mode"], noise_cutoff_hz=noise["noise_cutoff_hz"],
-                        strength=args.strength, pushes=tuple(pushes),
-                        ground_shift=None if args.ground_shift is None else tuple(args.ground_shift),
-                        **channels.config_fields())
-    if pushes:
-        import mujoco  # noqa: PLC0415
-        mjm = mujoco.MjModel.from_xml_path(str(model.xml_path))
-        for body, *_ in pushes:
-            if mujoco.mj_name2id(mjm, mujoco.mjtObj.mjOBJ_BODY, body) < 0:
-                raise UserInputError(f"--push: no body {body!r} (bodies: "
-                                 f"{[mjm.body(i).name for i in range(1, mjm.nbody)]})")
+    return EpisodeConfig(duration=args.duration, control_period=period,
+                         tau_fb=DEFAULT_DELAY if c["tau_fb"] is None else c["tau_fb"],
+                         tau_trans=DEFAULT_DELAY if c["tau_tr"] is None else c["tau_tr"], tendon=args.tendon,
+                         activation_window=c["window"], record_every=record_every,
+                         failure_spheres=spheres, seed=seed, sensory_noise=noise["sensory_noise"],
+                         sensory_velocity_noise=noise["sensory_velocity_noise"], motor_noise=noise["motor_noise"],
+                         motor_noise_mode=noise["motor_noise_mode"], noise_cutoff_hz=noise["noise_cutoff_hz"],
+                         strength=args.strength, pushes=tuple(pushes),
+                         ground_shift=None if args.ground_shift is None else tuple(args.ground_shift),
+                         **c["channels"].config_fields())
+
+
+def _episode_spec(args: argparse.Namespace, model, c: dict[str, Any]):
+    """The EpisodeSpec of --batch copies of the controller (gains perturbed by --perturb-gains)."""
+    from .episode import EpisodeSpec  # noqa: PLC0415
+    from .gains import expand_gains  # noqa: PLC0415
+
     N = int(args.batch)
-    gains = np.repeat(np.atleast_2d(gains), N, axis=0)
+    gains = np.repeat(np.atleast_2d(c["gains"]), N, axis=0)
     if args.perturb_gains > 0:
         rng = np.random.default_rng(args.seed)
         gains = gains * rng.uniform(1.0 - args.perturb_gains, 1.0 + args.perturb_gains, size=gains.shape)
     kp, kd = expand_gains(gains, model.groups)
     rows = lambda a: np.repeat(np.atleast_2d(a), N, axis=0)  # noqa: E731
-    spec = EpisodeSpec(initial_posture=rows(q_init), objective_posture=rows(q_obj),
-                       initial_activation=rows(a0), u_ff=rows(u), kp=kp, kd=kd,
+    channels = c["channels"]
+    return EpisodeSpec(initial_posture=rows(c["q_init"]), objective_posture=rows(c["q_obj"]),
+                       initial_activation=rows(c["a0"]), u_ff=rows(c["u"]), kp=kp, kd=kd,
                        channel_gains=rows(channels.group_gains()) if channels.any_active else None)
-    info.update(batch=N, perturb_gains=float(args.perturb_gains),
+
+
+def build(args: argparse.Namespace):
+    """(model, EpisodeSpec, EpisodeConfig, info dict) for parsed arguments; UserInputError on bad input."""
+    from stance_sim.model import load_model  # noqa: PLC0415
+
+    period = 0.001
+    tau_fb, tau_tr, pushes = _check_args(args, period)
+    model = load_model()
+    spheres = _failure_spheres(args, model)
+    info: dict[str, Any] = {}
+    c = _controller(args, model, period, tau_fb, tau_tr, info)
+    cfg = _episode_config(args, period, c, spheres, pushes)
+    _check_push_bodies(model, pushes)
+    spec = _episode_spec(args, model, c)
+    channels = c["channels"]
+    info.update(batch=int(args.batch), perturb_gains=float(args.perturb_gains),
                 channels=[n for n, a in zip(("vestibular", "visual"), channels.active) if a])
     return model, spec, cfg, info
 

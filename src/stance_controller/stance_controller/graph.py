@@ -245,14 +245,8 @@ def _parse(argv):
     return p.parse_args(argv)
 
 
-def main(argv: list[str] | None = None) -> int:
-    args = _parse(sys.argv[1:] if argv is None else argv)
-    from stance_sim.ros_common import ensure_localhost_discovery
-
-    ensure_localhost_discovery()
-    env = dict(os.environ)
-    if args.domain_id is not None:
-        env["ROS_DOMAIN_ID"] = str(args.domain_id)
+def _check_args(args: argparse.Namespace) -> str | None:
+    """Resolve --preset to a file path (in place) and check --record; the error message, or None."""
     if args.preset:
         from stance_sim.errors import PresetError
         from stance_sim.preset import resolve_preset
@@ -260,15 +254,15 @@ def main(argv: list[str] | None = None) -> int:
         try:
             args.preset = str(resolve_preset(args.preset))
         except PresetError as exc:
-            print(f"error: {exc}", file=sys.stderr)
-            return 2
-    record = args.record is not None
-    if record and args.record and os.path.exists(args.record):
-        print(f"error: --record: {args.record!r} already exists (the recorder creates a new bag "
-              f"directory)", file=sys.stderr)
-        return 2
-    if record and args.record:
-        os.makedirs(os.path.dirname(os.path.abspath(args.record)), exist_ok=True)
+            return str(exc)
+    if args.record and os.path.exists(args.record):
+        return (f"--record: {args.record!r} already exists (the recorder creates a new bag "
+                f"directory)")
+    return None
+
+
+def _node_commands(args: argparse.Namespace, record: bool) -> tuple[list[str], list[str]]:
+    """(plant command, controller command) of the graph, with their parameters."""
     plant_p = {"duration": args.duration, "real_time_factor": args.real_time_factor,
                "excitation_timeout": args.excitation_timeout, "exit_on_end": True,
                "display_decimation": args.display_decimation}
@@ -285,6 +279,76 @@ def main(argv: list[str] | None = None) -> int:
         if "--ros-args" not in ctrl_cmd:
             ctrl_cmd.append("--ros-args")
         ctrl_cmd += [x for kv in args.controller_param for x in ("-p", kv)]
+    return plant_cmd, ctrl_cmd
+
+
+def _relay(plant: subprocess.Popen, result: dict) -> threading.Thread:
+    """A started thread that echoes the plant's stdout and keeps its STANCE_RESULT line in ``result``."""
+    def relay():
+        for line in plant.stdout:
+            if line.startswith("STANCE_RESULT "):
+                result.update(json.loads(line[len("STANCE_RESULT "):]))
+            sys.stdout.write(line)
+            sys.stdout.flush()
+
+    t = threading.Thread(target=relay, daemon=True)
+    t.start()
+    return t
+
+
+def _start_when_recorded(monitor: GraphMonitor, plant: subprocess.Popen, others_failed, record_wait: float) -> None:
+    """Wait (≤ record_wait wall s) for the recorder to subscribe, then start the episode."""
+    wait_end = time.monotonic() + record_wait
+    while not monitor.recorder_ready():
+        if plant.poll() is not None or others_failed() or time.monotonic() > wait_end:
+            raise RuntimeError("the recorder did not subscribe to the plant's topics within "
+                               f"{record_wait:g} s" if time.monotonic() > wait_end
+                               else "a graph process exited before the episode started")
+        monitor.spin(0.1)
+    monitor.spin(1.5)   # endpoint matching in the other processes follows discovery (slower under load)
+    print(f"stance-graph: recorder subscribed; starting the episode "
+          f"({monitor.start_episode(30.0)})", flush=True)
+
+
+def _wait_for_plant(monitor: GraphMonitor, plant: subprocess.Popen, others_failed, deadline: float) -> bool:
+    """Spin until the plant exits; True (failed) when another process fails first or at the deadline."""
+    while plant.poll() is None:
+        if others_failed():
+            print("error: a graph process exited early", file=sys.stderr)
+            return True
+        if time.monotonic() > deadline:
+            print("error: wall-time limit reached", file=sys.stderr)
+            return True
+        monitor.spin(0.1)
+    return False
+
+
+def _exit_code(recorder: subprocess.Popen | None, failed: bool, result: dict) -> int:
+    """0 for a finished episode (and a cleanly closed bag), else 1."""
+    if recorder is not None and recorder.returncode != 0:
+        print(f"error: the recorder exited with code {recorder.returncode}", file=sys.stderr)
+        return 1
+    if failed or not result:
+        return 1
+    return 1 if result.get("reason") == "controller_timeout" else 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parse(sys.argv[1:] if argv is None else argv)
+    from stance_sim.ros_common import ensure_localhost_discovery
+
+    ensure_localhost_discovery()
+    env = dict(os.environ)
+    if args.domain_id is not None:
+        env["ROS_DOMAIN_ID"] = str(args.domain_id)
+    error = _check_args(args)
+    if error is not None:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    record = args.record is not None
+    if record and args.record:
+        os.makedirs(os.path.dirname(os.path.abspath(args.record)), exist_ok=True)
+    plant_cmd, ctrl_cmd = _node_commands(args, record)
     procs: list[subprocess.Popen] = []
     recorder: subprocess.Popen | None = None
     result: dict = {}
@@ -297,42 +361,15 @@ def main(argv: list[str] | None = None) -> int:
         procs.append(subprocess.Popen(ctrl_cmd, env=env))
         plant = subprocess.Popen(plant_cmd, env=env, stdout=subprocess.PIPE, text=True)
         procs.append(plant)
-
-        def relay():
-            for line in plant.stdout:
-                if line.startswith("STANCE_RESULT "):
-                    result.update(json.loads(line[len("STANCE_RESULT "):]))
-                sys.stdout.write(line)
-                sys.stdout.flush()
-
-        t = threading.Thread(target=relay, daemon=True)
-        t.start()
+        t = _relay(plant, result)
         deadline = time.monotonic() + args.wall_limit
 
         def others_failed() -> bool:
             return any(p.poll() not in (None, 0) for p in procs if p is not plant)
 
         if record:
-            wait_end = time.monotonic() + args.record_wait
-            while not monitor.recorder_ready():
-                if plant.poll() is not None or others_failed() or time.monotonic() > wait_end:
-                    raise RuntimeError("the recorder did not subscribe to the plant's topics within "
-                                       f"{args.record_wait:g} s" if time.monotonic() > wait_end
-                                       else "a graph process exited before the episode started")
-                monitor.spin(0.1)
-            monitor.spin(1.5)   # endpoint matching in the other processes follows discovery (slower under load)
-            print(f"stance-graph: recorder subscribed; starting the episode "
-                  f"({monitor.start_episode(30.0)})", flush=True)
-        while plant.poll() is None:
-            if others_failed():
-                print("error: a graph process exited early", file=sys.stderr)
-                failed = True
-                break
-            if time.monotonic() > deadline:
-                print("error: wall-time limit reached", file=sys.stderr)
-                failed = True
-                break
-            monitor.spin(0.1)
+            _start_when_recorded(monitor, plant, others_failed, args.record_wait)
+        failed = _wait_for_plant(monitor, plant, others_failed, deadline)
         t.join(timeout=2.0)
         if result and args.progress > 0:
             monitor.print_progress()
@@ -352,12 +389,7 @@ def main(argv: list[str] | None = None) -> int:
         if recorder is not None:
             stop_processes([recorder], max(args.grace, 30.0))
         monitor.close()
-    if recorder is not None and recorder.returncode != 0:
-        print(f"error: the recorder exited with code {recorder.returncode}", file=sys.stderr)
-        return 1
-    if failed or not result:
-        return 1
-    return 1 if result.get("reason") == "controller_timeout" else 0
+    return _exit_code(recorder, failed, result)
 
 
 if __name__ == "__main__":

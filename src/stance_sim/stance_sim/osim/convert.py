@@ -176,12 +176,23 @@ class _Builder:
         return out
 
     def build(self, toy_path: pathlib.Path, gait_path: pathlib.Path) -> Built:
-        toy = self.toy
-        lines: list[str] = []
-        masses = {}
         sites_by_seg: dict[str, list[str]] = {s[0]: [] for s in SEGMENTS}
         mp_bodies: dict[str, list[str]] = {s[0]: [] for s in SEGMENTS}
-        muscles = list(toy.muscles.values())
+        muscles = list(self.toy.muscles.values())
+        tendon_sites, validity = self._muscle_paths(muscles, sites_by_seg, mp_bodies)
+        sphere_card = self._contact_spheres(sites_by_seg)
+        masses: dict[str, float] = {}
+        world = self._body_xml("pelvis", 2, sites_by_seg, mp_bodies, masses)
+        xml = self._mjcf(toy_path, gait_path, world, muscles, tendon_sites)
+        card = self.card(toy_path, gait_path, muscles, masses, sphere_card, validity, tendon_sites)
+        return Built(xml, card)
+
+    def _muscle_paths(self, muscles: list, sites_by_seg: dict[str, list[str]],
+                      mp_bodies: dict[str, list[str]]) -> tuple[dict[str, list[str]], dict[str, dict]]:
+        """Sites (fixed points, into ``sites_by_seg``) and point bodies (moving points, into
+        ``mp_bodies``) of every muscle path; (site names per muscle, validity ranges per muscle in
+        degrees of the conditional points' coordinates at the standing posture)."""
+        toy = self.toy
         tendon_sites: dict[str, list[str]] = {}
         validity: dict[str, dict] = {}
         for m in muscles:
@@ -227,7 +238,12 @@ class _Builder:
             tendon_sites[m.name] = names
             validity[m.name] = {k: [_r(math.degrees(v[0]), 6), _r(math.degrees(v[1]), 6)] for k, v in sorted(valid.items())}
 
-        # contact spheres (foot frame = talus frame)
+        return tendon_sites, validity
+
+    def _contact_spheres(self, sites_by_seg: dict[str, list[str]]) -> list[dict]:
+        """The contact sphere sites of both feet (foot frame = talus frame, into ``sites_by_seg``),
+        each lowered or raised onto the heel's sole; their model card entries."""
+        toy = self.toy
         sphere_card = []
         for side in ("r", "l"):
             foot = f"foot_{side}"
@@ -258,27 +274,33 @@ class _Builder:
                 sphere_card.append({"name": name, "body": foot, "pos": [_r(x) for x in cm],
                                     "radius": _r(radius), "source": src,
                                     "vertical_shift_m": _r(shift, 6)})
+        return sphere_card
 
-        # bodies
-        def body_xml(seg: str, indent: int) -> list[str]:
-            _, bodies, parent, jname = next(s for s in SEGMENTS if s[0] == seg)
-            j = toy.joints[jname]
-            X = to_mj_pose(child_in_parent(j, self.zero))
-            pad = "  " * indent
-            inert, M = self.inertial(seg, bodies)
-            masses[seg] = M
-            out = [f'{pad}<body name="{seg}" pos="{fv(X[1])}" quat="{fv(mat2quat(X[0]))}">']
-            out.append(f"{pad}  {inert}")
-            out += [f"{pad}  {x}" for x in self.joints(seg, jname)]
-            out += [f"{pad}  {x}" for x in sites_by_seg[seg]]
-            for mb in mp_bodies[seg]:
-                out += [f"{pad}  {x}" for x in mb.split("\n")]
-            for child in (s[0] for s in SEGMENTS if s[2] == seg):
-                out += body_xml(child, indent + 1)
-            out.append(f"{pad}</body>")
-            return out
+    def _body_xml(self, seg: str, indent: int, sites_by_seg: dict[str, list[str]],
+                  mp_bodies: dict[str, list[str]], masses: dict[str, float]) -> list[str]:
+        """MJCF lines of segment ``seg`` and its children (recording each segment's mass in ``masses``)."""
+        toy = self.toy
+        _, bodies, parent, jname = next(s for s in SEGMENTS if s[0] == seg)
+        j = toy.joints[jname]
+        X = to_mj_pose(child_in_parent(j, self.zero))
+        pad = "  " * indent
+        inert, M = self.inertial(seg, bodies)
+        masses[seg] = M
+        out = [f'{pad}<body name="{seg}" pos="{fv(X[1])}" quat="{fv(mat2quat(X[0]))}">']
+        out.append(f"{pad}  {inert}")
+        out += [f"{pad}  {x}" for x in self.joints(seg, jname)]
+        out += [f"{pad}  {x}" for x in sites_by_seg[seg]]
+        for mb in mp_bodies[seg]:
+            out += [f"{pad}  {x}" for x in mb.split("\n")]
+        for child in (s[0] for s in SEGMENTS if s[2] == seg):
+            out += self._body_xml(child, indent + 1, sites_by_seg, mp_bodies, masses)
+        out.append(f"{pad}</body>")
+        return out
 
-        world = body_xml("pelvis", 2)
+    def _mjcf(self, toy_path: pathlib.Path, gait_path: pathlib.Path, world: list[str], muscles: list,
+              tendon_sites: dict[str, list[str]]) -> str:
+        """The MJCF document: header, options, the world body tree, tendons, couplings and motors."""
+        toy = self.toy
         g = C @ toy.gravity
         L = [f"<!--\n{self.header(toy_path, gait_path)}\n-->",
              '<mujoco model="stance70">',
@@ -306,9 +328,7 @@ class _Builder:
         L += [f'    <motor name="{m.name}" tendon="{m.name}" gear="1" ctrllimited="false"/>' for m in muscles]
         L.append("  </actuator>")
         L.append("</mujoco>")
-        xml = "\n".join(L) + "\n"
-        card = self.card(toy_path, gait_path, muscles, masses, sphere_card, validity, tendon_sites)
-        return Built(xml, card)
+        return "\n".join(L) + "\n"
 
     # ---------------------------------------------------------------- provenance and card
     def header(self, toy_path, gait_path) -> str:
