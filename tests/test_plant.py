@@ -16,7 +16,7 @@ from stance_sim.contact import ContactParams, flat_penetration, penetration_for_
 from stance_sim.curves import tendon_force_length
 from stance_sim.model import JOINT_NAMES, load_model
 from stance_sim.muscles import MillardMuscles
-from stance_sim.plant import COM_FAIL_HEIGHT, Plant
+from stance_sim.plant import COM_FAIL_HEIGHT, Plant, PlantOptions
 
 G = 9.80665
 FIELDS = ("mt_length", "mt_velocity", "fiber_length", "fiber_velocity", "tendon_force", "activation",
@@ -365,3 +365,21 @@ def test_unfrozen_failure_keeps_simulating(model, q0):
     assert np.abs(later[-1].q - b.q).max() > 0, "the unfrozen simulation must keep moving"
     assert later[-1].fail_time[0] == a.fail_time[0] and later[-1].fail_reason == a.fail_reason
     assert np.array_equal(frozen.step(u).q, a.q)
+
+
+def test_plant_options_match_keywords(model, q0):
+    """Plant(model, B, PlantOptions(...)) is the plant of the same keywords: same set-up, same steps
+    bit for bit; a keyword overrides the options; an unknown keyword is a TypeError naming it."""
+    kw = dict(MECHANICS, dt=0.001, tendon="rigid", freeze_failed=False, noise_seed=3)
+    a = Plant(model, 2, **kw)
+    b = Plant(model, 2, PlantOptions(**kw))
+    assert (a.dt, a.tendon, a.freeze_failed, a.options) == (b.dt, b.tendon, b.freeze_failed, b.options)
+    np.testing.assert_array_equal(a.noise_seeds, b.noise_seeds)
+    u = _moving_excitation(2)
+    for p in (a, b):
+        p.reset(q0, activation=0.05)
+    sa, sb = _run(a, u, 20)[-1], _run(b, u, 20)[-1]
+    assert np.array_equal(sa.q, sb.q) and np.array_equal(sa.tendon_force, sb.tendon_force)
+    assert Plant(model, 1, PlantOptions(dt=0.001), dt=0.0005).dt == 0.0005
+    with pytest.raises(TypeError, match="dtt"):
+        Plant(model, 1, dtt=0.001)
