@@ -14,8 +14,8 @@ import sys
 import time
 
 from stance_controller.episode import EpisodeConfig, EpisodeSpec, preset_episode, run_episodes
-from stance_sim.model import load_model
-from stance_sim.preset import load_preset, resolve_preset
+from stance_sim.physics.model import load_model
+from stance_sim.schema.preset import load_preset, resolve_preset
 
 N = 18   # gains per channel: vestibular [0:18], visual [18:36]
 

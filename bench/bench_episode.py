@@ -9,7 +9,7 @@ Usage: .venv/bin/python bench/bench_episode.py [--quick] [--shared ../shared]
     * bare ``mj_step`` of the same MJCF at the same timestep (0.5 ms): B = 1 with one MjData,
       B = 20 with ``mujoco.batch.Batch`` (nthread = min(B, 2), stepped to the velocity stage as
       the plant does) — no numpy work; best of 3 (the episodes run once);
-    * OpenSim's forward simulation (stance_sim.osim_oracle, RungeKuttaMerson 1e-5) of the same
+    * OpenSim's forward simulation (stance_sim.tools.osim_oracle, RungeKuttaMerson 1e-5) of the same
       sagittal model with constant excitations (bench/plant_vs_opensim.py HOLD_LEVELS) for 0.5 s,
       beside our plant with the same excitations (osim_oracle.run_plant).
     Ratios are printed last, with the plan's target: full loop ≥ 0.75 × bare mj_step at B = 20.
@@ -34,8 +34,8 @@ import numpy as np
 from stance_controller.episode import EpisodeConfig, EpisodeSpec, run_episodes
 from stance_controller.gains import expand_gains
 from stance_controller.neural import expand_pairs
-from stance_controller.preset import load_preset
-from stance_sim.model import load_model
+from stance_sim.schema.preset import load_preset
+from stance_sim.physics.model import load_model
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 PRESET = REPO / "models" / "presets" / "default.yaml"
@@ -109,7 +109,7 @@ def opensim_vs_plant(model, shared: pathlib.Path, duration: float) -> dict | Non
         return None
     import opensim
 
-    from stance_sim import osim_oracle as O
+    from stance_sim.tools import osim_oracle as O
     sys.path.insert(0, str(REPO / "bench"))
     from plant_vs_opensim import HOLD_LEVELS
 

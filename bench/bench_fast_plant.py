@@ -42,9 +42,9 @@ sys.path.insert(0, str(REPO / "bench"))
 
 from bench_episode import preset_spec  # noqa: E402
 from stance_controller.episode import EpisodeConfig, run_episodes  # noqa: E402
-from stance_sim import kernels, mjc, tick  # noqa: E402
-from stance_sim.kernels import jit  # noqa: E402
-from stance_sim.model import load_model  # noqa: E402
+from stance_sim.physics import kernels, mjc, tick  # noqa: E402
+from stance_sim.physics.kernels import jit  # noqa: E402
+from stance_sim.physics.model import load_model  # noqa: E402
 
 
 @jit
@@ -155,7 +155,7 @@ def cpu_per_step(model, B: int, duration: float, repeats: int) -> tuple[float, f
 
 def _standing_plant(model):
     """A one-simulation plant 1 s into the preset's episode (standing), and its layout."""
-    from stance_sim.plant import Plant
+    from stance_sim.physics.plant import Plant
     from stance_controller import episode_kernel
     from stance_controller.neural import NeuralController
 

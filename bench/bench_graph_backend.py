@@ -29,7 +29,7 @@ def rows_for(model, n: int, duration: float):
     from ros_util import episode_spec
     from stance_controller.episode import EpisodeConfig
     from stance_optimizer.kernels import pack_episode_header, pack_episode_rows
-    from stance_sim.preset import default_preset_path
+    from stance_sim.schema.preset import default_preset_path
 
     spec, p = episode_spec(model, default_preset_path())
     factors = np.geomspace(0.5, 2.0, n)
@@ -60,7 +60,7 @@ def main(argv=None) -> int:
     from stance_optimizer.evaluators import DirectBackend, PoolBackend
     from stance_optimizer.graph_backend import GraphBackend, LocalGraphs
     from stance_optimizer.pool import LocalWorkers, WorkerPool
-    from stance_sim.model import load_model
+    from stance_sim.physics.model import load_model
 
     model = load_model()
     header, rows = rows_for(model, args.candidates, args.duration)

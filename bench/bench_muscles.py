@@ -13,8 +13,8 @@ import time
 
 import numpy as np
 
-from stance_sim import kernels
-from stance_sim.muscles import A_FORCE_MIN, MillardMuscles, MuscleParams
+from stance_sim.physics import kernels
+from stance_sim.physics.muscles import A_FORCE_MIN, MillardMuscles, MuscleParams
 
 
 def toy_like_params(m: int = 70, seed: int = 0) -> MuscleParams:

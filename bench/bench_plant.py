@@ -21,8 +21,8 @@ import time
 
 import numpy as np
 
-from stance_sim.model import load_model
-from stance_sim.plant import Plant
+from stance_sim.physics.model import load_model
+from stance_sim.physics.plant import Plant
 
 DEFAULT_TICKS = {1: 400, 20: 100, 441: 10}
 
@@ -48,7 +48,7 @@ def measure(model, B: int, backend: str, ticks: int, repeats: int) -> dict:
 
 def first_call_cost(fresh: bool) -> float:
     code = ("import time, numpy as np; t0 = time.perf_counter();"
-            "from stance_sim.model import load_model; from stance_sim.plant import Plant;"
+            "from stance_sim.physics.model import load_model; from stance_sim.physics.plant import Plant;"
             "m = load_model(); p = Plant(m, 2, backend='numba'); p.reset(m.posture_vector(), 0.05);"
             "p.step(np.full((2, 70), 0.05)); print(time.perf_counter() - t0)")
     env = dict(os.environ)

@@ -67,7 +67,7 @@ def measure(kind: str, ticks: int, rate: float, folder: pathlib.Path) -> tuple[i
     import rclpy
 
     from stance_eval.recorder_node import RecorderNode
-    from stance_sim import ros_common as rc
+    from stance_sim.ros import ros_common as rc
     ctx = rclpy.Context()
     rclpy.init(context=ctx)
     node = RecorderNode(output=str(folder / f"bag_{kind}_{time.monotonic_ns()}"), discover=False, context=ctx)

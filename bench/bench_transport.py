@@ -43,7 +43,7 @@ def run_direct(preset: pathlib.Path, duration: float, reps: int) -> tuple[float,
     sys.path.insert(0, str(REPO / "tests"))
     from ros_util import episode_spec
     from stance_controller.episode import EpisodeConfig, run_episodes
-    from stance_sim.model import load_model
+    from stance_sim.physics.model import load_model
 
     mdl = load_model()
     spec, p = episode_spec(mdl, preset)
@@ -71,8 +71,8 @@ def run_graph(preset: pathlib.Path, duration: float, reps: int, domain: int, exe
     from std_srvs.srv import Trigger
 
     from stance_controller.controller_node import ControllerNode
-    from stance_sim import ros_common as rc
-    from stance_sim.plant_node import PlantNode
+    from stance_sim.ros import ros_common as rc
+    from stance_sim.ros.plant_node import PlantNode
 
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=domain)

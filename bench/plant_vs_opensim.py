@@ -15,8 +15,8 @@ import time
 
 import numpy as np
 
-from stance_sim import osim_oracle as O
-from stance_sim.model import JOINT_NAMES, load_model
+from stance_sim.tools import osim_oracle as O
+from stance_sim.physics.model import JOINT_NAMES, load_model
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 

@@ -19,7 +19,7 @@ import pathlib
 import numpy as np
 
 from stance_controller.episode import preset_episode
-from stance_controller.preset import load_preset
+from stance_sim.schema.preset import load_preset
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 PRESETS = REPO / "models" / "presets"

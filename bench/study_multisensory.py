@@ -38,7 +38,7 @@ from study_noise import summarise as noise_summarise  # noqa: E402
 
 from stance_controller.channels import Channels  # noqa: E402
 from stance_controller.episode import EpisodeConfig, run_episodes  # noqa: E402
-from stance_sim.model import load_model  # noqa: E402
+from stance_sim.physics.model import load_model  # noqa: E402
 
 DEFAULT_PRESETS = ("opt_joint_l1p2_seed1",)
 DEFAULT_LEVELS = (0.0, 3e-5, 1e-4, 3e-4, 1e-3)

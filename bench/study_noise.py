@@ -40,7 +40,7 @@ from study_common import REPO, Checkpoint, preset_spec  # noqa: E402
 from stance_controller.episode import EpisodeConfig, run_episodes  # noqa: E402
 from stance_eval import metrics  # noqa: E402
 from stance_eval.reference import human_reference  # noqa: E402
-from stance_sim.model import JOINT_NAMES, load_model  # noqa: E402
+from stance_sim.physics.model import JOINT_NAMES, load_model  # noqa: E402
 
 DEFAULT_PRESETS = ("default", "opt_uff3p44_seed1", "opt_uff6p00_seed1_g56c15")
 DEFAULT_LEVELS = (0.0, 1e-5, 2e-5, 5e-5, 1e-4, 2e-4, 3e-4, 5e-4, 7e-4, 1e-3, 1.5e-3, 2e-3, 2.5e-3, 3e-3, 5e-3,

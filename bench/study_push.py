@@ -35,7 +35,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from study_common import REPO, Checkpoint, preset_spec  # noqa: E402
 
 from stance_controller.episode import EpisodeConfig, EpisodeSpec, run_episodes  # noqa: E402
-from stance_sim.model import load_model  # noqa: E402
+from stance_sim.physics.model import load_model  # noqa: E402
 
 DEFAULT_PRESETS = ("default", "opt_uff3p44_seed1", "opt_uff6p00_seed1_g56c15")
 DIRECTIONS = (("forward", 1.0), ("backward", -1.0))

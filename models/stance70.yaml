@@ -43,7 +43,7 @@ provenance:
       solution for vertical jumping in three dimensions. Computer Methods in Biomechanics and Biomedical Engineering
       2:201-231, 1999. Anderson F.C., Pandy M.G.: Dynamic optimization of human walking. Journal of Biomechanical
       Engineering 123:381-390, 2001.'}
-  generator: stance-convert-model (stance_sim.osim.convert)
+  generator: stance-convert-model (stance_sim.tools.osim.convert)
 units: SI (m, kg, s, N, rad) unless a key says deg; vmax in optimal fibre lengths per second
 frames: MuJoCo world z up, x anterior, y left; OpenSim (x, y, z) -> (x, -z, y)
 joints:

@@ -10,7 +10,7 @@ from typing import Callable, Iterator
 
 import rclpy
 
-from stance_sim import ros_common as rc
+from stance_sim.ros import ros_common as rc
 
 
 @contextlib.contextmanager
@@ -88,7 +88,7 @@ CASES = {"falls": (0.5, 0.1, 0.02, 0.02), "stands": (50.0, 10.0, 0.2, 0.0)}
 
 
 def model():
-    from stance_sim.model import load_model
+    from stance_sim.physics.model import load_model
 
     return load_model()
 
@@ -119,7 +119,7 @@ def episode_spec(mdl, preset_path):
     from stance_controller.episode import EpisodeSpec
     from stance_controller.gains import expand_gains
     from stance_controller.neural import expand_pairs
-    from stance_controller.preset import load_preset
+    from stance_sim.schema.preset import load_preset
 
     p = load_preset(preset_path, pair_names=list(mdl.pair_names))
     u = expand_pairs(p.u_ff_array(list(mdl.pair_names)), mdl.pair_index)

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from stance_sim.activation import activation_derivative, activation_step
+from stance_sim.physics.activation import activation_derivative, activation_step
 
 T2_T = [0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.31, 0.32, 0.35, 0.4, 0.5, 0.6]
 T2_A = [0.293865, 0.442627, 0.619982, 0.848800, 0.960151, 0.996818, 0.999739, 0.655420, 0.472431,

@@ -12,7 +12,7 @@ must hold every tick the plant stepped; a second recorder with the old depth 100
 same run and must lose ticks and report exactly as many as its bag lacks.
 
 /clock is held to a weaker standard: the plant publishes it keeping only 10 messages
-(stance_sim.contract.QOS_CLOCK), so on a loaded machine ticks of /clock can be lost before they
+(stance_sim.schema.contract.QOS_CLOCK), so on a loaded machine ticks of /clock can be lost before they
 reach any subscriber (a 60 s run here lost 195 while every data topic was complete). The
 recorder must then count exactly those, never lose more silently.
 """

@@ -1,4 +1,4 @@
-"""CDR templates (stance_sim.cdr) against rclpy's own serialization.
+"""CDR templates (stance_sim.ros.cdr) against rclpy's own serialization.
 
 Bytes written from a template must be the bytes `rclpy.serialization.serialize_message` writes for
 the same message (every byte but the alignment padding, which rmw leaves unset) and deserialize to
@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 
-from stance_sim.cdr import JointStateTemplate, StampedTemplate
+from stance_sim.ros.cdr import JointStateTemplate, StampedTemplate
 
 from geometry_msgs.msg import PointStamped, Vector3Stamped, WrenchStamped  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
@@ -157,7 +157,7 @@ def test_template_bytes_cross_the_middleware_unchanged(ros_domain):
     import rclpy.node
 
     from ros_util import ros_context, spin_until
-    from stance_sim import ros_common as rc
+    from stance_sim.ros import ros_common as rc
 
     names = [f"muscle_{i}" for i in range(70)]
     tmpl = JointStateTemplate(names, (70, 70, 70))

@@ -10,11 +10,11 @@ import pytest
 from stance_controller.channels import Channel, Channels, channel_inputs, expand_channel_gains
 from stance_controller.episode import EpisodeConfig, EpisodeSpec, preset_episode, run_episodes
 from stance_controller.gains import GAIN_NAMES
-from stance_sim import sensors
+from stance_sim.physics import sensors
 from stance_sim.errors import PresetError
-from stance_sim.model import load_model
-from stance_sim.plant import Plant
-from stance_sim.preset import load_preset, resolve_preset, save_preset, validate
+from stance_sim.physics.model import load_model
+from stance_sim.physics.plant import Plant
+from stance_sim.schema.preset import load_preset, resolve_preset, save_preset, validate
 
 N = len(GAIN_NAMES)
 

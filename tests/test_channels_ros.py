@@ -44,7 +44,7 @@ def ms_preset(tmp_path_factory, model):
 def _direct(model, path):
     """The direct-mode episode of the preset, tick by tick (to see every tick's sensing)."""
     from stance_controller.episode import EpisodeConfig, preset_episode, run_episodes
-    from stance_controller.preset import load_preset
+    from stance_sim.schema.preset import load_preset
     p = load_preset(path, pair_names=list(model.pair_names))
     spec, fields = preset_episode(model, p)
     n = p.noise
@@ -72,8 +72,8 @@ class ChannelRecorder:
     def __init__(self, node):
         from geometry_msgs.msg import PointStamped, Vector3Stamped
         from sensor_msgs.msg import Imu
-        from stance_sim import contract as C
-        from stance_sim import ros_common as rc
+        from stance_sim.schema import contract as C
+        from stance_sim.ros import ros_common as rc
         self.rc = rc
         self.node = node
         self.imu, self.head, self.head_vel = {}, {}, {}
@@ -95,8 +95,8 @@ class ChannelRecorder:
 
 def test_graph_with_channels_matches_direct_mode_and_the_imu_is_the_plants(ros_domain, model, ms_preset):
     from stance_controller.controller_node import ControllerNode
-    from stance_sim.plant_node import PlantNode
-    from stance_sim.sensors import IMU_FRAME
+    from stance_sim.ros.plant_node import PlantNode
+    from stance_sim.physics.sensors import IMU_FRAME
 
     ref, seen = _direct(model, ms_preset)
     with ros_context(ros_domain, "events") as (ctx, ex):

@@ -100,8 +100,8 @@ def test_robust_design_on_dask_equals_direct_mode(client, tmp_path):
     """A tiny robust design (noise-free and noisy cells, the limit-cycle term: the sway block
     travels) on dask workers gives the direct-mode candidates bit for bit."""
     import json
-    from stance_controller.preset import load_preset, resolve_preset
-    from stance_sim.model import load_model
+    from stance_sim.schema.preset import load_preset, resolve_preset
+    from stance_sim.physics.model import load_model
     from stance_optimizer.robust_design import RobustSettings, RobustStage, run_robust
     from stance_optimizer.robust_ensemble import Condition, NoiseProfile
     from stance_optimizer.robust_param import RobustParametrisation, RobustSeed

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from conftest import require_opensim
-from stance_sim.contact import (ContactParams, contact_geometry, flat_penetration, foot_wrenches,
+from stance_sim.physics.contact import (ContactParams, contact_geometry, flat_penetration, foot_wrenches,
                                 friction_coefficient, friction_force, normal_force,
                                 penetration_for_load, sphere_forces, stiffness)
 from stance_sim.errors import ModelError

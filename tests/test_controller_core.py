@@ -151,7 +151,7 @@ def test_gain_change_acts_on_sensing_not_on_excitations_in_flight():
 
 
 def test_ticks_helper():
-    from stance_sim.timing import ticks
+    from stance_sim.physics.timing import ticks
     assert [ticks(0.04, p) for p in (0.001, 0.0005, 0.00025)] == [40, 80, 160]
     assert ticks(0.0, 0.001) == 0 and ticks(60.0, 0.0005) == 120000 and ticks(0.3, 0.1) == 3
     for args, msg in [((0.04, 0.0003), "does not divide"), ((0.04, 0.0), "period"),
@@ -169,7 +169,7 @@ def test_cores_do_not_import_rclpy():
     import subprocess
     import sys
     code = ("import sys; import stance_controller.schedule, stance_controller.gains, stance_controller.neural, "
-            "stance_controller.preset, stance_sim.contact, stance_sim.timing; "
+            "stance_sim.schema.preset, stance_sim.physics.contact, stance_sim.physics.timing; "
             "print('rclpy' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60,
                          env={**__import__("os").environ, "PYTHONPATH": ":".join(sys.path)})

@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 import yaml
 
-from stance_sim import controller_params as cp
-from stance_sim.contract import FORCE_GAIN_NAMES, GAIN_NAMES, INTEGRAL_GAIN_NAMES
+from stance_sim.schema import controller_params as cp
+from stance_sim.schema.contract import FORCE_GAIN_NAMES, GAIN_NAMES, INTEGRAL_GAIN_NAMES
 from stance_sim.errors import PresetError
-from stance_sim.model import load_model
-from stance_sim.preset import load_preset, presets_dir, validate
+from stance_sim.physics.model import load_model
+from stance_sim.schema.preset import load_preset, presets_dir, validate
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 SHIPPED = sorted(presets_dir().glob("*.yaml"))
@@ -101,7 +101,7 @@ def test_ros_round_trip(model, channel_params):
 
 
 def test_preset_round_trip(tmp_path, model, channel_params):
-    from stance_sim.preset import save_preset
+    from stance_sim.schema.preset import save_preset
 
     base = load_preset(presets_dir() / "opt_joint_ms0p2_seed1.yaml", pair_names=list(model.pair_names)).to_dict()
     for p in (channel_params, _with_pathways(channel_params)):
@@ -258,11 +258,11 @@ def test_defaults_are_single_sourced(model):
 
 def test_no_other_default_delay_literal():
     """0.04 s is written in controller_params only (EpisodeConfig and the rest import it)."""
-    allowed = {"stance_sim/controller_params.py"}
+    allowed = {"stance_sim/schema/controller_params.py"}
     not_delays = re.compile(r"marker|deactivation|activation 0\.02/0\.04|scale\.|DEFAULT_EXTRA_DELAYS|0\.04 \+ 0\.02")
     offenders = []
-    for path in (ROOT / "src").glob("*/*/*.py"):
-        rel = "/".join(path.parts[-2:])
+    for path in (ROOT / "src").glob("*/*/**/*.py"):
+        rel = "/".join(path.relative_to(ROOT / "src").parts[1:])
         for line in path.read_text().splitlines():
             if re.search(r"(?<![\d.])0\.04(?!\d)", line) and rel not in allowed and not not_delays.search(line):
                 offenders.append(f"{rel}: {line.strip()}")

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from stance_sim import curves
+from stance_sim.physics import curves
 
 # (curve, segment) -> (X0..X5, Y0..Y5), the design note's control-point table
 CONTROL_POINTS = {

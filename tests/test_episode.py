@@ -12,7 +12,7 @@ import pytest
 from stance_controller.episode import (TRAJECTORY_FIELDS, EpisodeConfig, EpisodeSpec, episode_cost,
                                        run_episodes, uff_norm)
 from stance_controller.episode_cli import main as cli_main
-from stance_sim.model import load_model
+from stance_sim.physics.model import load_model
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 DEFAULT_PRESET = REPO / "models" / "presets" / "default.yaml"
@@ -27,7 +27,7 @@ def preset_spec(model, gain_scale=(1.0,)):
     """EpisodeSpec of models/presets/default.yaml with its gains scaled per row; and the preset."""
     from stance_controller.gains import expand_gains
     from stance_controller.neural import expand_pairs
-    from stance_controller.preset import load_preset
+    from stance_sim.schema.preset import load_preset
 
     p = load_preset(DEFAULT_PRESET, pair_names=list(model.pair_names))
     u = expand_pairs(p.u_ff_array(list(model.pair_names)), model.pair_index)

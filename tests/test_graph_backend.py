@@ -27,7 +27,7 @@ def _rows(model, factors, window=None):
     """Episode rows of the shipped preset with its gains scaled by each factor (B = len(factors))."""
     from stance_controller.episode import EpisodeConfig
     from stance_optimizer.kernels import pack_episode_header, pack_episode_rows
-    from stance_sim.preset import default_preset_path
+    from stance_sim.schema.preset import default_preset_path
 
     spec, p = gc.episode_spec(model, default_preset_path())
     rows = np.repeat(pack_episode_rows(spec), len(factors), axis=0)
@@ -67,7 +67,7 @@ def test_two_namespaced_graphs_match_direct_mode_bit_for_bit(ros_domain, model):
 
 def test_plant_window_ticks_are_direct_modes():
     from stance_controller.episode import window_ticks as direct
-    from stance_sim.plant_node import window_ticks as node
+    from stance_sim.ros.plant_node import window_ticks as node
 
     for window, n, per in [((0.1, 0.3), 300, 0.001), ((2.5, 5.0), 5000, 0.001), ((0.0, 0.0015), 2, 0.001),
                            ((0.0999, 0.2001), 400, 0.0005), (None, 10, 0.001), ((3.0, 4.0), 1000, 0.001)]:
@@ -99,7 +99,7 @@ def test_stance_optimize_gains_backend_graph_gives_direct_modes_J(tmp_path, ros_
     J for J (bit for bit), as direct mode."""
     from stance_optimizer import checkpoint, cli
     from stance_optimizer.uff_search import UffCandidate, save_candidates
-    from stance_sim.preset import default_preset_path, load_preset
+    from stance_sim.schema.preset import default_preset_path, load_preset
 
     p = load_preset(default_preset_path(), pair_names=list(model.pair_names))
     u = p.u_ff_array(list(model.pair_names))[model.pair_index]
@@ -126,7 +126,7 @@ def test_stance_optimize_joint_backend_graph_gives_direct_modes_J(tmp_path, ros_
     """The joint stage (u_ff and gains together, Eq 15 window means in its cost) through the graph:
     the same candidates, J and window means as direct mode, bit for bit."""
     from stance_optimizer import checkpoint, cli
-    from stance_sim.preset import default_preset_path
+    from stance_sim.schema.preset import default_preset_path
 
     hist = {}
     for backend in ("direct", "graph"):
@@ -215,7 +215,7 @@ def _served(domain: int, make_nodes):
 def _pd_graph(ctx):
     from rclpy.parameter import Parameter
     from stance_controller.pd_node import PDControllerNode
-    from stance_sim.plant_node import PlantNode
+    from stance_sim.ros.plant_node import PlantNode
 
     ns = ["--ros-args", "-r", f"__ns:={NS}"]
     return [PlantNode(context=ctx, cli_args=ns, parameter_overrides=[Parameter("autostart", value=False)]),

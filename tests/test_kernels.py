@@ -13,13 +13,13 @@ import sys
 import numpy as np
 import pytest
 
-from stance_sim import kernels
-from stance_sim.activation import activation_step
-from stance_sim.contact import ContactParams, PlantContact, stiffness
+from stance_sim.physics import kernels
+from stance_sim.physics.activation import activation_step
+from stance_sim.physics.contact import ContactParams, PlantContact, stiffness
 from stance_sim.errors import ModelError
-from stance_sim.limits import LimitForces
-from stance_sim.muscles import A_FORCE_MIN, MillardMuscles, MuscleParams
-from stance_sim.plant import select_backend
+from stance_sim.physics.limits import LimitForces
+from stance_sim.physics.muscles import A_FORCE_MIN, MillardMuscles, MuscleParams
+from stance_sim.physics.plant import select_backend
 
 needs_numba = pytest.mark.skipif(not kernels.NUMBA_AVAILABLE, reason="numba not importable")
 
@@ -72,9 +72,9 @@ def test_import_without_numba_subprocess():
     code = (
         "import sys; sys.modules['numba'] = None\n"
         "import numpy as np\n"
-        "from stance_sim import kernels\n"
-        "from stance_sim.model import load_model\n"
-        "from stance_sim.plant import Plant\n"
+        "from stance_sim.physics import kernels\n"
+        "from stance_sim.physics.model import load_model\n"
+        "from stance_sim.physics.plant import Plant\n"
         "assert not kernels.NUMBA_AVAILABLE\n"
         "m = load_model(); p = Plant(m, 2)\n"
         "assert p.backend == 'numpy'\n"
@@ -352,8 +352,8 @@ def test_contact_kernel_matches_numpy(law, moving):
 # plant trajectory
 # ------------------------------------------------------------------------------------------
 def _plant_run(backend: str, ticks: int = 1000, B: int = 3):
-    from stance_sim.model import load_model
-    from stance_sim.plant import Plant
+    from stance_sim.physics.model import load_model
+    from stance_sim.physics.plant import Plant
 
     model = load_model()
     plant = Plant(model, n_sims=B, backend=backend, failure_spheres=())

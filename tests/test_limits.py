@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from conftest import require_opensim
-from stance_sim.limits import LimitForces, step_up
-from stance_sim.model import load_model
+from stance_sim.physics.limits import LimitForces, step_up
+from stance_sim.physics.model import load_model
 
 
 def test_step_up_is_simbody_quintic():
@@ -55,7 +55,7 @@ def test_plant_applies_limit_torques():
     """The plant writes exactly LimitForces.torque of the current state on the limited joints."""
     import mujoco
 
-    from stance_sim.plant import Plant
+    from stance_sim.physics.plant import Plant
 
     model = load_model()
     q = model.posture_vector()

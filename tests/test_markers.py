@@ -11,7 +11,7 @@ rclpy = pytest.importorskip("rclpy")
 from rclpy.parameter import Parameter  # noqa: E402
 from ros_util import ros_context, spin_until  # noqa: E402
 
-from stance_sim import ros_common as rc  # noqa: E402
+from stance_sim.ros import ros_common as rc  # noqa: E402
 
 
 def test_marker_topic_carries_namespaces_ids_and_activation_colours(ros_domain):
@@ -19,8 +19,8 @@ def test_marker_topic_carries_namespaces_ids_and_activation_colours(ros_domain):
     from visualization_msgs.msg import MarkerArray
 
     from stance_controller.controller_node import ControllerNode
-    from stance_sim.plant_node import PlantNode
-    from stance_sim.scene import activation_colour
+    from stance_sim.ros.plant_node import PlantNode
+    from stance_sim.physics.scene import activation_colour
 
     duration, period = 0.1, 0.02
     frames, acts = [], {}
@@ -70,8 +70,8 @@ def test_shipped_rviz_config_shows_the_marker_topic_in_world():
 
     import yaml
 
-    from stance_sim import contract as C
-    from stance_sim.markers import NAMESPACES
+    from stance_sim.schema import contract as C
+    from stance_sim.ros.markers import NAMESPACES
 
     cfg = yaml.safe_load((pathlib.Path(__file__).resolve().parents[1] / "rviz" / "stance.rviz").read_text())
     vm = cfg["Visualization Manager"]

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from stance_sim.errors import ModelError
-from stance_sim.model import GROUPS, JOINT_NAMES, load_model, model_dir
+from stance_sim.physics.model import GROUPS, JOINT_NAMES, load_model, model_dir
 
 
 @pytest.fixture(scope="module")
@@ -17,7 +17,7 @@ def model():
 
 
 def test_regenerates_byte_identical(osim_paths, tmp_path):
-    from stance_sim.osim.cli import main
+    from stance_sim.tools.osim.cli import main
     toy, gait = osim_paths
     assert main(["--toy", str(toy), "--gait", str(gait), "--out", str(tmp_path)]) == 0
     for name in ("stance70.xml", "stance70.yaml"):
@@ -25,7 +25,7 @@ def test_regenerates_byte_identical(osim_paths, tmp_path):
 
 
 def test_card_matches_gait2392_and_toy(osim_paths, model):
-    from stance_sim.osim.reader import read_osim
+    from stance_sim.tools.osim.reader import read_osim
     toy, gait = (read_osim(p) for p in osim_paths)
     for s, src in (("gait2392", gait), ("toy", toy)):
         ps = model.param_sets[s]
@@ -132,7 +132,7 @@ def test_couplings_hold_under_load(model):
 
 
 def test_simmspline_matches_opensim(osim):
-    from stance_sim.osim.simmspline import SimmSpline
+    from stance_sim.tools.osim.simmspline import SimmSpline
     rng = np.random.default_rng(3)
     for n in (2, 3, 5, 12):
         x = np.sort(rng.uniform(-2, 2, n))

@@ -8,8 +8,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from stance_sim.model import JOINT_NAMES, load_model
-from stance_sim.osim.convert import SEGMENTS
+from stance_sim.physics.model import JOINT_NAMES, load_model
+from stance_sim.tools.osim.convert import SEGMENTS
 
 LENGTH_TOL = 0.5e-3      # m
 ARM_REL_TOL = 0.05       # 5 % ...

@@ -4,10 +4,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from stance_sim import curves
-from stance_sim.activation import activation_step
+from stance_sim.physics import curves
+from stance_sim.physics.activation import activation_step
 from stance_sim.errors import ModelError
-from stance_sim.muscles import MillardMuscles, MuscleParams
+from stance_sim.physics.muscles import MillardMuscles, MuscleParams
 
 TEST_MUSCLE = dict(F0=1000.0, l_o=0.1, l_s=0.2, alpha_o=0.1, vmax=10.0)
 

@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 from stance_controller.episode import EpisodeConfig, run_episodes
-from stance_sim import kernels
-from stance_sim.model import load_model
-from stance_sim.noise import NoiseChannel, gaussian, noise_row
+from stance_sim.physics import kernels
+from stance_sim.physics.model import load_model
+from stance_sim.physics.noise import NoiseChannel, gaussian, noise_row
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "bench"))
 from bench_episode import preset_spec  # noqa: E402

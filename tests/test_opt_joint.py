@@ -177,8 +177,8 @@ def test_joint_cli_resumes_bit_identically_after_kill9(tmp_path):
 
 
 def _seed_and_model():
-    from stance_controller.preset import load_preset
-    from stance_sim.model import load_model
+    from stance_sim.schema.preset import load_preset
+    from stance_sim.physics.model import load_model
     model = load_model()
     return load_preset(SEED_PRESET, pair_names=model.pair_names), model
 
@@ -212,9 +212,9 @@ def test_joint_cli_with_channels_writes_a_multisensory_preset(tmp_path):
     assert main(args) == 0
     cands = json.loads((run / "joint_ms_candidates.json").read_text())["candidates"]
     assert len(cands[0]["channel_gains"]) == 36 and any(v != 0 for v in cands[0]["channel_gains"])
-    from stance_controller.preset import load_preset
+    from stance_sim.schema.preset import load_preset
     from stance_controller.channels import Channels
-    from stance_sim.model import load_model
+    from stance_sim.physics.model import load_model
     model = load_model()
     pre = load_preset(run / "presets" / "opt_joint_ms_seed3.yaml", pair_names=model.pair_names)
     ch = Channels.from_preset(pre)

@@ -55,7 +55,7 @@ def test_posture_weights_are_validated():
 def test_kernel_applies_failure_spheres_from_header():
     """Zero initial activation: the foot rocks within milliseconds, which only the sphere events see."""
     episode = pytest.importorskip("stance_controller.episode")
-    from stance_sim.model import load_model
+    from stance_sim.physics.model import load_model
     from stance_optimizer import uff_search as U
     from stance_optimizer.evaluators import DirectBackend, EpisodeEvaluator
     model = load_model()
@@ -72,7 +72,7 @@ def test_cli_uff_explicit_values_and_posture_file(tmp_path):
     """`stance-optimize uff --p-values/--d-values --posture-file`: grid, posture copy, candidates."""
     import json
     pytest.importorskip("stance_controller.episode")
-    from stance_sim.model import load_model
+    from stance_sim.physics.model import load_model
     from stance_optimizer import uff_search as U
     from stance_optimizer.cli import main
     q = load_model().posture_vector()

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 episode = pytest.importorskip("stance_controller.episode")
-from stance_sim.model import load_model  # noqa: E402
+from stance_sim.physics.model import load_model  # noqa: E402
 
 from stance_optimizer import uff_search as U  # noqa: E402
 from stance_optimizer.evaluators import DirectBackend, EpisodeEvaluator  # noqa: E402

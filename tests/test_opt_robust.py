@@ -32,12 +32,12 @@ CONDS = (parse_condition("1.0:0"), parse_condition("0.8:20"), parse_condition("0
 
 @pytest.fixture(scope="module")
 def model():
-    from stance_sim.model import load_model
+    from stance_sim.physics.model import load_model
     return load_model()
 
 
 def _preset(model, name="default"):
-    from stance_controller.preset import load_preset, resolve_preset
+    from stance_sim.schema.preset import load_preset, resolve_preset
     return load_preset(resolve_preset(name), pair_names=list(model.pair_names))
 
 
@@ -154,7 +154,7 @@ def test_pathway_blocks(model):
 
 def test_sway_block_layout_and_old_layouts():
     from stance_controller.episode import EpisodeConfig
-    from stance_sim.sway import MEASURES, ap_measures
+    from stance_sim.schema.sway import MEASURES, ap_measures
     from stance_optimizer.trace_measures import COLUMNS, trace_measures
     cfg = EpisodeConfig(duration=30.0)
     h = K.pack_episode_header(cfg)
@@ -185,7 +185,7 @@ def test_sway_block_layout_and_old_layouts():
 
 
 def test_human_sway_term_counts_noisy_standing_episodes():
-    from stance_sim.sway import load_human_sway
+    from stance_sim.schema.sway import load_human_sway
     human = load_human_sway()
     inside = [5.0] + [human.measures[k].p50 for k in ("rms_mm", "range_mm", "mvelo_mm_s", "mfreq_hz", "f95_hz",
                                                       "low_frac")] + [1.2]
@@ -255,7 +255,7 @@ def test_pathway_candidates_run_with_their_own_command_tau(model):
 
 
 def test_robust_cli_writes_the_pathway_sections(tmp_path, model):
-    from stance_controller.preset import load_preset
+    from stance_sim.schema.preset import load_preset
     from stance_optimizer.cli import main
     out = tmp_path / "pw"
     args = ["robust", "--out", str(out), "--popsize", "4", "--stages", "0.3", "--stage-generations", "1",
@@ -313,7 +313,7 @@ def test_robust_cli_resumes_bit_identically_after_kill9_and_its_preset_replays(t
     assert len(a) == 3 and a == b and a[0]["J"] <= a[1]["J"] <= a[2]["J"]
     assert sorted(c["origin"] for c in a) == ["search", "search", "seed"] and a[0]["origin"] == "search"
     # the written preset loads, and x = 0 of it replays its recorded per-cell T_fail
-    from stance_controller.preset import load_preset
+    from stance_sim.schema.preset import load_preset
     path = ref / "presets" / "opt_robust_robust_seed3.yaml"
     preset = load_preset(path, pair_names=list(model.pair_names))
     prov = preset.provenance

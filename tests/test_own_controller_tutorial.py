@@ -37,7 +37,7 @@ def test_tutorial_controller_runs_against_the_plant_and_is_optimised(tmp_path, r
     args = plant_line.split()[1:]
     assert plant_line.split()[0] == "stance-plant" and "exit_on_end:=true" in args
     args = [a.replace("duration:=1.0", "duration:=0.2") for a in args]
-    plant = python_module("stance_sim.plant_node", *args)
+    plant = python_module("stance_sim.ros.plant_node", *args)
     ctrl = subprocess.Popen([sys.executable, "my_controller.py"], cwd=tmp_path, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
     try:

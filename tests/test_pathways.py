@@ -11,9 +11,9 @@ from stance_controller.episode import EpisodeConfig, EpisodeSpec, preset_episode
 from stance_controller.gains import FORCE_GAIN_NAMES, GAIN_NAMES, GROUPS, INTEGRAL_GAIN_NAMES, expand_group_gains
 from stance_controller.neural import ChannelSetup, NeuralController, PathwaySetup, StreamingController
 from stance_sim.errors import PresetError
-from stance_sim.model import load_model
-from stance_sim.noise import NoiseChannel
-from stance_sim.preset import load_preset, resolve_preset, save_preset, validate
+from stance_sim.physics.model import load_model
+from stance_sim.physics.noise import NoiseChannel
+from stance_sim.schema.preset import load_preset, resolve_preset, save_preset, validate
 
 N = len(GAIN_NAMES)
 H = 0.001
@@ -244,7 +244,7 @@ def test_episode_cli_runs_a_presets_pathways(tmp_path):
     import subprocess
     import sys
 
-    from stance_sim.preset import load_preset
+    from stance_sim.schema.preset import load_preset
 
     shipped = pathlib.Path(__file__).resolve().parents[1] / "models" / "presets" / "opt_joint_ms0p6_seed1.yaml"
     doc = yaml.safe_load(shipped.read_text())

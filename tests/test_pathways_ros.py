@@ -43,7 +43,7 @@ def pw_preset(request, tmp_path_factory, model):
 
 def _direct(model, path):
     from stance_controller.episode import EpisodeConfig, preset_episode, run_episodes
-    from stance_controller.preset import load_preset
+    from stance_sim.schema.preset import load_preset
     p = load_preset(path, pair_names=list(model.pair_names))
     spec, fields = preset_episode(model, p)
     n = p.noise
@@ -57,7 +57,7 @@ def _direct(model, path):
 
 def test_graph_with_pathways_matches_direct_mode(ros_domain, model, pw_preset):
     from stance_controller.controller_node import ControllerNode
-    from stance_sim.plant_node import PlantNode
+    from stance_sim.ros.plant_node import PlantNode
 
     ref = _direct(model, pw_preset)
     with ros_context(ros_domain, "events") as (ctx, ex):

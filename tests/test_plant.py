@@ -11,12 +11,12 @@ import mujoco
 import numpy as np
 import pytest
 
-from stance_sim.activation import activation_step
-from stance_sim.contact import ContactParams, flat_penetration, penetration_for_load
-from stance_sim.curves import tendon_force_length
-from stance_sim.model import JOINT_NAMES, load_model
-from stance_sim.muscles import MillardMuscles
-from stance_sim.plant import COM_FAIL_HEIGHT, Plant, PlantOptions
+from stance_sim.physics.activation import activation_step
+from stance_sim.physics.contact import ContactParams, flat_penetration, penetration_for_load
+from stance_sim.physics.curves import tendon_force_length
+from stance_sim.physics.model import JOINT_NAMES, load_model
+from stance_sim.physics.muscles import MillardMuscles
+from stance_sim.physics.plant import COM_FAIL_HEIGHT, Plant, PlantOptions
 
 G = 9.80665
 FIELDS = ("mt_length", "mt_velocity", "fiber_length", "fiber_velocity", "tendon_force", "activation",

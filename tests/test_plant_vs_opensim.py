@@ -1,6 +1,6 @@
 """Plant vs OpenSim (key acceptance of the plant dynamics): a 0.5 s forward simulation from the
 standing posture with the same constant excitations, run by our plant (MuJoCo, dt 0.5 ms) and by
-OpenSim 4.6 on the same sagittal model (``stance_sim.osim_oracle``), agrees within 1° in every
+OpenSim 4.6 on the same sagittal model (``stance_sim.tools.osim_oracle``), agrees within 1° in every
 joint angle (lumbar, hips, knees, ankles) and in the pelvis tilt.
 
 Skips without opensim or the shared reference models. OpenSim integrates 0.5 s in well under a
@@ -14,8 +14,8 @@ import pathlib
 import numpy as np
 import pytest
 
-from stance_sim import osim_oracle as O
-from stance_sim.model import load_model
+from stance_sim.tools import osim_oracle as O
+from stance_sim.physics.model import load_model
 
 BENCH = pathlib.Path(__file__).resolve().parents[1] / "bench" / "plant_vs_opensim.py"
 
@@ -94,8 +94,8 @@ def test_moment_arms_match_opensim(osim_paths, osim):
     """Moment arms −∂L/∂q (m) of all 70 muscles about hip, knee and ankle at the standing posture:
     plant (central difference of ``Plant.mt_lengths_at``) vs OpenSim ``computeMomentArm``,
     within 0.3 mm."""
-    from stance_sim.model import JOINT_NAMES
-    from stance_sim.plant import Plant
+    from stance_sim.physics.model import JOINT_NAMES
+    from stance_sim.physics.plant import Plant
 
     osim.Logger.setLevelString("error")
     model = load_model()

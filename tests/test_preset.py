@@ -11,7 +11,7 @@ import yaml
 
 from conftest import REPO, SHARED
 from stance_controller.gains import GAIN_NAMES
-from stance_controller.preset import (JOINT_NAMES, Preset, load_preset, save_preset, validate,
+from stance_sim.schema.preset import (JOINT_NAMES, Preset, load_preset, save_preset, validate,
                                       validate_delays, validate_gains, validate_uff)
 from stance_sim.errors import PresetError
 
@@ -159,12 +159,12 @@ def test_paper_table2_preset_matches_the_paper():
 
 
 def test_joint_names_match_the_model_module():
-    model = pytest.importorskip("stance_sim.model", reason="stance_sim.model not available yet")
+    model = pytest.importorskip("stance_sim.physics.model", reason="stance_sim.physics.model not available yet")
     assert tuple(model.JOINT_NAMES) == JOINT_NAMES
 
 
 def test_model_card_pair_names(tmp_path):
-    model_mod = pytest.importorskip("stance_sim.model", reason="stance_sim.model not available yet")
+    model_mod = pytest.importorskip("stance_sim.physics.model", reason="stance_sim.physics.model not available yet")
     card = REPO / "models" / "stance70.yaml"
     if not card.exists():
         pytest.skip(f"model card {card} not written yet")

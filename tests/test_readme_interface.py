@@ -116,7 +116,7 @@ def _check(node, ex, heading: str | None, label: str | None = None) -> None:
 def test_plant_and_controllers(ros_domain):
     from stance_controller.controller_node import ControllerNode
     from stance_controller.pd_node import PDControllerNode
-    from stance_sim.plant_node import PlantNode
+    from stance_sim.ros.plant_node import PlantNode
 
     with ros_context(ros_domain) as (ctx, ex):
         for cls in (PlantNode, ControllerNode, PDControllerNode):

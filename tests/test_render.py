@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pytest
 
-from stance_sim import render as R
+from stance_sim.tools import render as R
 
 pytestmark = pytest.mark.ros
 
@@ -39,7 +39,7 @@ def test_short_render_has_expected_frames_and_size(tmp_path, ros_domain, gl_back
                          timeout=240)
     assert rec.returncode == 0, rec.stdout[-2000:] + rec.stderr[-2000:]
     out, strip = tmp_path / "a.mp4", tmp_path / "strip.png"
-    env_cmd = [sys.executable, "-m", "stance_sim.render", str(tmp_path / "run"), "--out", str(out),
+    env_cmd = [sys.executable, "-m", "stance_sim.tools.render", str(tmp_path / "run"), "--out", str(out),
                "--fps", "20", "--speed", "0.5", "--size", "160", "120", "--strip", str(strip),
                "--strip-frames", "3"]
     res = subprocess.run(env_cmd, capture_output=True, text=True, timeout=240)

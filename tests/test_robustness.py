@@ -23,7 +23,7 @@ PRESET = REPO / "models" / "presets" / "default.yaml"
 
 @pytest.fixture(scope="module")
 def model():
-    from stance_sim.model import load_model
+    from stance_sim.physics.model import load_model
     return load_model()
 
 
@@ -32,7 +32,7 @@ def _preset_episode(model, config):
     from stance_controller.episode import EpisodeSpec, run_episodes
     from stance_controller.gains import expand_gains
     from stance_controller.neural import expand_pairs
-    from stance_controller.preset import load_preset
+    from stance_sim.schema.preset import load_preset
     p = load_preset(PRESET, pair_names=list(model.pair_names))
     u = np.atleast_2d(expand_pairs(p.u_ff_array(list(model.pair_names)), model.pair_index))
     kp, kd = expand_gains(p.gains_array()[None], model.groups)
@@ -46,7 +46,7 @@ def test_grid_cells_reproduce_run_episodes_bit_for_bit(model, tmp_path):
     """2×2 grid of 1 s episodes on 2 threads: F0 × 1.0 / +0 ms is the preset's own episode (its
     delays, full strength), and every cell is run_episodes with strength and τ_trans + extra."""
     from stance_controller.episode import EpisodeConfig
-    from stance_controller.preset import load_preset
+    from stance_sim.schema.preset import load_preset
     grid = R.GridSpec(preset=str(PRESET), duration=1.0, strengths=(1.0, 0.6), extra_delays=(0.0, 0.06))
     res = R.run_grid(grid, tmp_path / "ck.json", threads=2)
     p = load_preset(PRESET)
@@ -166,7 +166,7 @@ def test_noise_axis_runs_each_seed_as_its_own_episode(model, tmp_path):
     eps = {(e["noise"], e["seed"]): e for e in res["episodes"]}
     assert set(eps) == {(0.0, None), (2.0, 1), (2.0, 2)}
     from stance_controller.episode import EpisodeConfig
-    from stance_controller.preset import load_preset
+    from stance_sim.schema.preset import load_preset
     p = load_preset(PRESET)
     cfg = EpisodeConfig(duration=0.3, tau_fb=p.tau_fb, tau_trans=p.tau_trans, seed=2, sensory_noise=2e-4,
                         sensory_velocity_noise=2e-4, motor_noise=0.02, noise_cutoff_hz=8.0)
@@ -224,7 +224,7 @@ _PRESET_NOISE = {"seed": 5, "sensory_noise": 2e-4, "sensory_velocity_noise": 1e-
 def _own_episode(model, path, duration, **noise):
     """run_episodes of a preset file through preset_episode: its channels and pathways."""
     from stance_controller.episode import EpisodeConfig, preset_episode, run_episodes
-    from stance_controller.preset import load_preset
+    from stance_sim.schema.preset import load_preset
     p = load_preset(path, pair_names=list(model.pair_names))
     spec, fields = preset_episode(model, p)
     cfg = EpisodeConfig(duration=duration, tau_fb=p.tau_fb, tau_trans=p.tau_trans, **noise, **fields)
@@ -265,7 +265,7 @@ def test_preset_noise_section_and_seed_list_reach_the_episodes(model, tmp_path):
     assert set(eps) == {5, 9}
     assert eps[5]["j_stability"] == float(own.j_stability[0]) and eps[5]["t_fail_s"] == float(own.t_fail[0])
     assert eps[9]["j_stability"] != eps[5]["j_stability"]
-    from stance_controller.preset import load_preset
+    from stance_sim.schema.preset import load_preset
     assert R.episode_config(grid, load_preset(path), R.Episode(1.0, 0.0, 1.0, 5)) == cfg
     (cell,) = res["cells"]
     assert [s["seed"] for s in cell["per_seed"]] == [5, 9] and cell["episodes"] == 2
@@ -288,14 +288,14 @@ def test_preset_noise_section_and_seed_list_reach_the_episodes(model, tmp_path):
 
 def test_sway_block_for_standing_cells_and_the_report(model, tmp_path):
     """1×2 grid of 20 s episodes through the CLI: the standing cell (+0 ms) carries the six human
-    measures and the CoP/CoM ratio of its second half (10–20 s), equal to stance_sim.sway on the
+    measures and the CoP/CoM ratio of its second half (10–20 s), equal to stance_sim.schema.sway on the
     episode's own trace; the fallen cell (+60 ms) has none; table, summary and figure are written
     and the report shows them."""
     from stance_controller.episode import EpisodeConfig
-    from stance_controller.preset import load_preset
+    from stance_sim.schema.preset import load_preset
     from stance_eval.report import survival_map_section
     from stance_optimizer.robustness_cli import main
-    from stance_sim import sway
+    from stance_sim.schema import sway
     out = tmp_path / "run"
     assert main([str(PRESET), "--out", str(out), "--duration", "20", "--strengths", "1.0",
                  "--extra-delays-ms", "0", "60", "--threads", "2", "--quiet"]) == 0

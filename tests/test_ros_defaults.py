@@ -14,7 +14,7 @@ rclpy = pytest.importorskip("rclpy")
 
 from ros_util import python_module, ros_context, spin_until  # noqa: E402
 
-from stance_sim import ros_common as rc  # noqa: E402
+from stance_sim.ros import ros_common as rc  # noqa: E402
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 
@@ -22,7 +22,7 @@ REPO = pathlib.Path(__file__).resolve().parents[1]
 def test_plant_and_controller_with_no_arguments_stand_the_default_episode(ros_domain):
     from diagnostic_msgs.msg import DiagnosticStatus
 
-    procs = [python_module("stance_sim.plant_node"), python_module("stance_controller.controller_node")]
+    procs = [python_module("stance_sim.ros.plant_node"), python_module("stance_controller.controller_node")]
     final: dict = {}
     try:
         with ros_context(ros_domain) as (ctx, ex):
@@ -54,7 +54,7 @@ def _mains(path: pathlib.Path) -> ast.FunctionDef | None:
 def test_every_node_entry_point_goes_through_run_main():
     """The console entry points that start a node call ros_common.run_main (which sets the
     LOCALHOST discovery default and owns init/spin/shutdown) and never rclpy.init themselves."""
-    modules = ["stance_sim/stance_sim/plant_node.py", "stance_sim/stance_sim/topic_tool.py",
+    modules = ["stance_sim/stance_sim/ros/plant_node.py", "stance_sim/stance_sim/ros/topic_tool.py",
                "stance_controller/stance_controller/controller_node.py",
                "stance_controller/stance_controller/pd_node.py",
                "stance_eval/stance_eval/recorder_node.py", "stance_eval/stance_eval/replay.py",
@@ -74,14 +74,14 @@ def test_run_main_sets_localhost_and_exits_2_on_bad_parameters(ros_domain, monke
     import sys
 
     monkeypatch.delenv("ROS_AUTOMATIC_DISCOVERY_RANGE", raising=False)
-    code = ("import os, sys; from stance_sim.topic_tool import main; "
+    code = ("import os, sys; from stance_sim.ros.topic_tool import main; "
             "rc = main(['echo', '/nowhere', '--timeout', '0.2']); "
             "print('RANGE', os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE']); sys.exit(rc)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert out.returncode == 2 and "RANGE LOCALHOST" in out.stdout, (out.stdout, out.stderr)
     assert "error: topic: '/nowhere' not found" in out.stderr, out.stderr
     t0 = time.monotonic()
-    p = python_module("stance_sim.plant_node", "--ros-args", "-p", "tendon:=stiff")
+    p = python_module("stance_sim.ros.plant_node", "--ros-args", "-p", "tendon:=stiff")
     text = p.communicate(timeout=60)[0]
     assert p.returncode == 2 and "tendon: must be one of 'compliant', 'rigid'" in text, text
     assert time.monotonic() - t0 < 60
@@ -94,7 +94,7 @@ def test_importing_the_nodes_leaves_the_environment_alone():
     import sys
 
     env = {k: v for k, v in os.environ.items() if k != "ROS_AUTOMATIC_DISCOVERY_RANGE"}
-    code = ("import os; import stance_sim.ros_common, stance_sim.plant_node, stance_sim.topic_tool, "
+    code = ("import os; import stance_sim.ros.ros_common, stance_sim.ros.plant_node, stance_sim.ros.topic_tool, "
             "stance_controller.controller_node, stance_controller.pd_node, stance_optimizer.optimizer_node, "
             "stance_optimizer.pool, stance_eval.recorder_node; "
             "print('RANGE', os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE'))")
@@ -110,7 +110,7 @@ def test_run_main_one_line_only_for_user_input(ros_domain, raised, code, traceba
     import subprocess
     import sys
 
-    src = ("import sys; from stance_sim import ros_common as rc; from stance_sim.errors import UserInputError\n"
+    src = ("import sys; from stance_sim.ros import ros_common as rc; from stance_sim.errors import UserInputError\n"
            f"def make():\n    raise {raised}\n"
            "sys.exit(rc.run_main(make, ['x']))")
     out = subprocess.run([sys.executable, "-c", src], capture_output=True, text=True, timeout=60)

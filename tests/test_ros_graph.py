@@ -37,7 +37,7 @@ def direct(model, presets):
 
 def _graph(ctx, preset: str, duration: float, executor_params=()):
     from stance_controller.controller_node import ControllerNode
-    from stance_sim.plant_node import PlantNode
+    from stance_sim.ros.plant_node import PlantNode
 
     plant = PlantNode(context=ctx, parameter_overrides=[
         Parameter("preset", value=preset), Parameter("duration", value=duration),
@@ -115,14 +115,14 @@ def test_parameter_rejection_keeps_previous_values(ros_domain, presets, model):
 
 def test_controller_gone_ends_episode_with_controller_timeout(ros_domain, presets):
     with ros_context(ros_domain) as (ctx, ex):
-        from stance_sim.plant_node import PlantNode
+        from stance_sim.ros.plant_node import PlantNode
 
         plant = PlantNode(context=ctx, parameter_overrides=[
             Parameter("preset", value=str(presets["falls"])), Parameter("duration", value=1.0),
             Parameter("excitation_timeout", value=0.5), Parameter("stop_on_failure", value=False)])
         # a fake controller: answers the first sensing with 50 ticks of excitation, then stops
         from sensor_msgs.msg import JointState
-        from stance_sim import ros_common as rc
+        from stance_sim.ros import ros_common as rc
 
         node = rclpy.node.Node("dying_controller", context=ctx)
         pub = node.create_publisher(JointState, rc.TOPIC_EXCITATION, rc.QOS_STREAM)
@@ -155,7 +155,7 @@ def test_alternative_pd_controller_drives_the_plant_through_the_contract(ros_dom
     """stance-pd-controller (messages only, no model file) drives the plant; the excitation the
     plant applied over each tick is the PD law of the muscle states published at its start."""
     from stance_controller.pd_node import PDControllerNode
-    from stance_sim.plant_node import PlantNode
+    from stance_sim.ros.plant_node import PlantNode
 
     kp, kd, u_base = 3.0, 0.5, 0.07
     with ros_context(ros_domain) as (ctx, ex):
@@ -188,7 +188,7 @@ def test_real_time_pacing_and_stop_start_keep_the_numbers(ros_domain, presets, m
     ref = gc.direct_episode(model, presets["falls"], duration, stop_on_failure=False)
     with ros_context(ros_domain) as (ctx, ex):
         from stance_controller.controller_node import ControllerNode
-        from stance_sim.plant_node import PlantNode
+        from stance_sim.ros.plant_node import PlantNode
 
         plant = PlantNode(context=ctx, parameter_overrides=[
             Parameter("preset", value=str(presets["falls"])), Parameter("duration", value=duration),

@@ -16,8 +16,8 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 from ros_util import ros_context, spin_until
 import ros_util as gc
-from stance_sim import contract as C
-from stance_sim import ros_common as rc
+from stance_sim.schema import contract as C
+from stance_sim.ros import ros_common as rc
 
 DURATION = 0.4
 NOISE = {"seed": 7, "sensory_noise": 0.002, "sensory_velocity_noise": 0.01, "motor_noise": 0.02,
@@ -34,7 +34,7 @@ def _direct(model, preset, **cfg):
 
 def _run_graph(domain, preset, plant_params=(), ctrl_params=(), before_start=None):
     from stance_controller.controller_node import ControllerNode
-    from stance_sim.plant_node import PlantNode
+    from stance_sim.ros.plant_node import PlantNode
 
     with ros_context(domain, "events") as (ctx, ex):
         plant = PlantNode(context=ctx, parameter_overrides=[
@@ -103,7 +103,7 @@ def test_preset_noise_section_drives_direct_mode_and_the_nodes(ros_domain, model
     given) run the same noisy episode as EpisodeConfig with those values, bit for bit."""
     import yaml
 
-    from stance_sim.preset import load_preset
+    from stance_sim.schema.preset import load_preset
 
     doc = yaml.safe_load(open(preset))
     doc["noise"] = {"seed": NOISE["seed"], "sensory_noise": NOISE["sensory_noise"],

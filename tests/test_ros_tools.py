@@ -66,7 +66,7 @@ def test_colcon_build_puts_executables_where_ros2_run_looks(tmp_path):
 
 
 def test_hz_meter_statistics():
-    from stance_sim.topic_tool import HzMeter
+    from stance_sim.ros.topic_tool import HzMeter
 
     m = HzMeter(window=5)
     assert m.stats() is None
@@ -83,8 +83,8 @@ def test_hz_meter_statistics():
 def test_message_helpers_roundtrip():
     from sensor_msgs.msg import JointState
 
-    from stance_sim import ros_common as rc
-    from stance_sim.topic_tool import format_yaml, get_message_class, message_to_dict
+    from stance_sim.ros import ros_common as rc
+    from stance_sim.ros.topic_tool import format_yaml, get_message_class, message_to_dict
 
     assert get_message_class("sensor_msgs/msg/JointState") is JointState
     assert get_message_class("sensor_msgs/JointState") is JointState
@@ -120,7 +120,7 @@ def test_stance_topic_list_echo_hz(ros_domain):
     from rclpy.clock import Clock, ClockType
     from sensor_msgs.msg import JointState
 
-    from stance_sim import ros_common as rc
+    from stance_sim.ros import ros_common as rc
 
     with ros_context(ros_domain) as (ctx, ex):
         import rclpy.node
@@ -138,9 +138,9 @@ def test_stance_topic_list_echo_hz(ros_domain):
         node.create_timer(0.01, tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
         ex.add_node(node)
         procs = {
-            "list": python_module("stance_sim.topic_tool", "list", "-t", "--wait", "5"),  # discovery under load
-            "echo": python_module("stance_sim.topic_tool", "echo", "/tool_test/js", "-n", "2"),
-            "hz": python_module("stance_sim.topic_tool", "hz", "/tool_test/js", "-d", "4"),
+            "list": python_module("stance_sim.ros.topic_tool", "list", "-t", "--wait", "5"),  # discovery under load
+            "echo": python_module("stance_sim.ros.topic_tool", "echo", "/tool_test/js", "-n", "2"),
+            "hz": python_module("stance_sim.ros.topic_tool", "hz", "/tool_test/js", "-d", "4"),
         }
         assert spin_until(ex, lambda: all(p.poll() is not None for p in procs.values()), 60)
         out = {k: p.communicate()[0] for k, p in procs.items()}

@@ -29,7 +29,7 @@ def presets(tmp_path_factory, model):
 
 
 def _plant(ctx, preset, duration, timeout):
-    from stance_sim.plant_node import PlantNode
+    from stance_sim.ros.plant_node import PlantNode
 
     return PlantNode(context=ctx, parameter_overrides=[
         Parameter("preset", value=str(preset)), Parameter("duration", value=duration),

@@ -1,4 +1,4 @@
-"""stance_sim.sway: the human AP CoP sway measures on signals whose values are known analytically."""
+"""stance_sim.schema.sway: the human AP CoP sway measures on signals whose values are known analytically."""
 from __future__ import annotations
 
 import math
@@ -8,7 +8,7 @@ import pytest
 import yaml
 from scipy import signal
 
-from stance_sim import sway
+from stance_sim.schema import sway
 
 A, F0, T = 0.004, 0.3, 60.0   # sinusoid: amplitude (m), frequency (Hz), duration (s, 18 whole cycles)
 

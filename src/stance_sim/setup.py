@@ -7,7 +7,7 @@ from setuptools import find_packages, setup
 PACKAGE = "stance_sim"
 HERE = os.path.dirname(os.path.abspath(__file__))
 # The generated model lives in the repository's models/ (one level above src/); colcon installs it
-# into share/stance_sim/models so that an installed workspace finds it (see stance_sim.model).
+# into share/stance_sim/models so that an installed workspace finds it (see stance_sim.physics.model).
 MODEL_FILES = sorted(os.path.relpath(p, HERE) for p in glob.glob(os.path.join(HERE, "..", "..", "models", "*.*")))
 PRESET_FILES = sorted(os.path.relpath(p, HERE) for p in glob.glob(os.path.join(HERE, "..", "..", "models", "presets", "*.yaml")))
 
@@ -22,8 +22,8 @@ setup(
         ("share/" + PACKAGE + "/models/presets", PRESET_FILES),
     ],
     include_package_data=True,
-    # Reference data read through importlib.resources (stance_sim.sway, stance_sim.emg_reference).
-    package_data={PACKAGE: ["data/*.yaml"]},
+    # Reference data read through importlib.resources (stance_sim.schema.sway, stance_sim.schema.emg_reference).
+    package_data={PACKAGE + ".schema": ["data/*.yaml"]},
     install_requires=["setuptools"],
     zip_safe=True,
     maintainer="stance developers",
@@ -31,14 +31,14 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "plant = stance_sim.plant_node:main",
-            "stance-plant = stance_sim.plant_node:main",
-            "topic = stance_sim.topic_tool:main",
-            "stance-topic = stance_sim.topic_tool:main",
-            "render = stance_sim.render:main",
-            "stance-render = stance_sim.render:main",
-            "convert_model = stance_sim.osim.cli:main",
-            "stance-convert-model = stance_sim.osim.cli:main",
+            "plant = stance_sim.ros.plant_node:main",
+            "stance-plant = stance_sim.ros.plant_node:main",
+            "topic = stance_sim.ros.topic_tool:main",
+            "stance-topic = stance_sim.ros.topic_tool:main",
+            "render = stance_sim.tools.render:main",
+            "stance-render = stance_sim.tools.render:main",
+            "convert_model = stance_sim.tools.osim.cli:main",
+            "stance-convert-model = stance_sim.tools.osim.cli:main",
         ],
     },
 )

@@ -1,6 +1,6 @@
 """Vestibular and visual feedback channels of the controller, beside the paper's proprioception.
 
-Each channel senses two signals of the plant (:mod:`stance_sim.sensors`), delays them by its own
+Each channel senses two signals of the plant (:mod:`stance_sim.physics.sensors`), delays them by its own
 sensory delay, and drives every muscle group through its own 18 gains (the names of the
 proprioceptive law, ``kp_<group>`` on the signal, ``kd_<group>`` on its rate). The drive is added
 to the proprioceptive excitation before the clip, and the sum passes the common τ_trans line:
@@ -35,9 +35,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from stance_sim import contract as C
+from stance_sim.schema import contract as C
 from stance_sim.errors import PresetError
-from stance_sim.noise import STREAM_VESTIBULAR, STREAM_VISUAL, NoiseChannel
+from stance_sim.physics.noise import STREAM_VESTIBULAR, STREAM_VISUAL, NoiseChannel
 
 from .gains import GAIN_NAMES, expand_gains, gains_to_array
 
@@ -50,7 +50,7 @@ UNITS = {"vestibular": ("rad", "rad/s"), "visual": ("m", "m/s")}
 GAIN_UNITS = {"vestibular": ("1/rad", "s/rad"), "visual": ("1/m", "s/m")}
 #: sensory delay of each channel by default (s; see the module docstring for the sources)
 DEFAULT_DELAYS = C.CHANNEL_DELAYS
-#: noise streams (stance_sim.noise) of the two channels
+#: noise streams (stance_sim.physics.noise) of the two channels
 STREAMS = (STREAM_VESTIBULAR, STREAM_VISUAL)
 
 
@@ -120,14 +120,14 @@ class Channels:
 
     @classmethod
     def from_sections(cls, sections: Mapping[str, Mapping]) -> "Channels":
-        """The channels of validated preset sections (``stance_sim.preset.validate_channel``),
+        """The channels of validated preset sections (``stance_sim.schema.preset.validate_channel``),
         one per name of CHANNEL_NAMES."""
         return cls(**{name: Channel(delay=c["delay"], gains=c["gains"], noise=tuple(c["noise"][s] for s in SIGNALS[name]))
                       for name, c in ((n, sections[n]) for n in CHANNEL_NAMES)})
 
     @classmethod
     def from_preset(cls, preset) -> "Channels":
-        """The channels of a :class:`stance_sim.preset.Preset` (absent sections: zero gains)."""
+        """The channels of a :class:`stance_sim.schema.preset.Preset` (absent sections: zero gains)."""
         return cls.from_sections({name: preset.channel(name) for name in CHANNEL_NAMES})
 
     def sections(self) -> dict[str, dict]:
@@ -177,10 +177,10 @@ def noise_parameters(noise: tuple, period: float) -> np.ndarray:
 
 
 def channel_inputs(sensing) -> np.ndarray:
-    """(B, 4) channel inputs (θ rad, θ̇ rad/s, x m, ẋ m/s) of a :class:`stance_sim.plant.Sensing`:
-    :func:`stance_sim.sensors.vestibular_inputs` of its IMU row and the head's AP position and
+    """(B, 4) channel inputs (θ rad, θ̇ rad/s, x m, ẋ m/s) of a :class:`stance_sim.physics.plant.Sensing`:
+    :func:`stance_sim.physics.sensors.vestibular_inputs` of its IMU row and the head's AP position and
     velocity — the numbers direct-mode episodes compute inside their compiled loop."""
-    from stance_sim.sensors import vestibular_inputs
+    from stance_sim.physics.sensors import vestibular_inputs
 
     q = np.ascontiguousarray(sensing.imu_orientation, dtype=float)
     w = np.ascontiguousarray(sensing.imu_angular_velocity, dtype=float)

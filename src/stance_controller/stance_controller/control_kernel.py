@@ -38,8 +38,8 @@ from collections import namedtuple
 
 import numpy as np
 
-from stance_sim.kernels import jit
-from stance_sim.noise import STREAM_VESTIBULAR, STREAM_VISUAL
+from stance_sim.physics.kernels import jit
+from stance_sim.physics.noise import STREAM_VESTIBULAR, STREAM_VISUAL
 
 from .feedback import bounded, channel_drive_row, sensed_channel, sensed_row
 from .schedule import FORCE, PROPRIOCEPTIVE, TRANSMISSION, VESTIBULAR, VISUAL, line_exchange, line_fill

@@ -31,10 +31,10 @@ waits for every topic of a tick before answering it, again exactly the direct-mo
 Pathways (off by default; docs/architecture.md): ``force_feedback.delay`` (s),
 ``force_feedback.gains.<kf_group>`` (9, signed), ``integral.gains.<ki_group>`` (9, 1/s, signed),
 ``integral.limit`` (> 0) and ``command_filter.tau`` (s ≥ 0). Every parameter is checked in one
-place, :class:`stance_sim.controller_params.ControllerParams` (its field names are these names).
+place, :class:`stance_sim.schema.controller_params.ControllerParams` (its field names are these names).
 
 With no parameters the node runs the shipped preset (``preset: default``). Topics are relative
-(``stance_sim.contract``): in namespace ``/g1`` it reads ``/g1/stance/muscle_states`` and writes
+(``stance_sim.schema.contract``): in namespace ``/g1`` it reads ``/g1/stance/muscle_states`` and writes
 ``/g1/stance/excitation``. This is the contract a controller keeps to be optimised by the graph
 backend (``stance_optimizer.graph_backend``, docs/own-controller.md).
 """
@@ -44,9 +44,9 @@ import sys
 
 import numpy as np
 
-from stance_sim import contract as C
-from stance_sim import ros_common as rc
-from stance_sim.cdr import JointStateTemplate
+from stance_sim.schema import contract as C
+from stance_sim.ros import ros_common as rc
+from stance_sim.ros.cdr import JointStateTemplate
 
 from rclpy.clock import Clock, ClockType  # noqa: E402
 from rclpy.node import Node  # noqa: E402
@@ -61,15 +61,15 @@ from stance_controller.channels import GAIN_UNITS  # noqa: E402
 
 
 class ControllerConfig:
-    """The node's parameter set for one model: a :class:`stance_sim.controller_params.ControllerParams`
+    """The node's parameter set for one model: a :class:`stance_sim.schema.controller_params.ControllerParams`
     (``params``, validated once from the flat parameter names; PresetError naming the parameter)
     and the arrays the controller core takes (SI units)."""
 
     def __init__(self, values: dict, model) -> None:
-        from stance_sim.contract import CHANNEL_NAMES, FORCE_GAIN_NAMES, INTEGRAL_GAIN_NAMES
-        from stance_sim.controller_params import from_ros, per_muscle
-        from stance_sim.noise import NoiseChannel
-        from stance_sim.timing import ticks
+        from stance_sim.schema.contract import CHANNEL_NAMES, FORCE_GAIN_NAMES, INTEGRAL_GAIN_NAMES
+        from stance_sim.schema.controller_params import from_ros, per_muscle
+        from stance_sim.physics.noise import NoiseChannel
+        from stance_sim.physics.timing import ticks
         from stance_controller.channels import Channels
 
         p = self.params = from_ros(values, list(model.pair_names))
@@ -100,12 +100,12 @@ class ControllerConfig:
 
 
 def preset_parameter_values(path: str, model, period: float | None = None) -> dict:
-    """The controller parameters (flat names → values, ``stance_sim.controller_params.to_ros``) a
+    """The controller parameters (flat names → values, ``stance_sim.schema.controller_params.to_ros``) a
     preset file defines (``path`` may name a shipped preset, e.g. ``default``; a gains-only preset is
     refused: it has no u_ff). Absent optional sections give their defaults (no noise, zero gains)."""
-    from stance_sim.controller_params import to_ros
+    from stance_sim.schema.controller_params import to_ros
     from stance_sim.errors import PresetError
-    from stance_sim.preset import load_preset, resolve_preset
+    from stance_sim.schema.preset import load_preset, resolve_preset
 
     p = load_preset(resolve_preset(path), pair_names=list(model.pair_names), period=period)
     if not p.complete:
@@ -146,7 +146,7 @@ class ControllerNode(Node):
         # (bench/RESULTS.md, "Live graph"); with use_sim_time true its log times are sim time.
         super().__init__(node_name, context=context, parameter_overrides=list(parameter_overrides or []),
                          cli_args=cli_args)
-        from stance_sim.model import load_model
+        from stance_sim.physics.model import load_model
 
         d = self.declare_parameter
         d("model", "", ParameterDescriptor(description="model card path ('' = default)", read_only=True))
@@ -162,7 +162,7 @@ class ControllerNode(Node):
             description="preset YAML path or shipped preset name ('default'); setting it loads all "
                         "its values; '' = zeros"))
         preset = self.get_parameter("preset").value
-        from stance_sim.controller_params import ros_names, to_ros, zero_params
+        from stance_sim.schema.controller_params import ros_names, to_ros, zero_params
 
         self._ros_names = ros_names(list(self.model.pair_names))
         base = to_ros(zero_params(list(self.model.pair_names)))
@@ -177,7 +177,7 @@ class ControllerNode(Node):
         self.add_pre_set_parameters_callback(self._expand_preset)
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
-        from stance_sim.plant import Plant
+        from stance_sim.physics.plant import Plant
 
         # a plant used only for kinematics (L0 at the objective posture) and the muscles' V_max;
         # built before subscribing, so the first sensing is answered at once
@@ -187,7 +187,7 @@ class ControllerNode(Node):
         self._last_k: int | None = None
         self._per_ns = rc.period_ns(self.config.control_period)
         self._outbox: list[bytes] = []
-        # CDR templates (stance_sim.cdr): excitations go out as bytes, the plant's muscle states
+        # CDR templates (stance_sim.ros.cdr): excitations go out as bytes, the plant's muscle states
         # are read in place (any other layout is deserialised)
         n = len(self.muscle_names)
         self._t_excitation = JointStateTemplate(self.muscle_names, (n, 0, 0))
@@ -195,8 +195,8 @@ class ControllerNode(Node):
         self.gaps = 0
         self.episodes = 0
         # vestibular/visual channels: subscribed while the configuration has channel gains
-        from stance_sim.cdr import StampedTemplate
-        from stance_sim.sensors import IMU_FRAME
+        from stance_sim.ros.cdr import StampedTemplate
+        from stance_sim.physics.sensors import IMU_FRAME
         self._t_imu = StampedTemplate(37, IMU_FRAME)
         self._t_point = StampedTemplate(3, rc.WORLD_FRAME)
         self._channel_subs: list = []
@@ -381,7 +381,7 @@ class ControllerNode(Node):
 
     def _advance(self) -> None:
         """Answer every tick whose muscle state (and, with channels, Imu and head messages) is in, in order."""
-        from stance_sim.sensors import vestibular_inputs
+        from stance_sim.physics.sensors import vestibular_inputs
         while True:
             k = self._next_k
             parts = self._parts.get(k)

@@ -24,12 +24,12 @@ import numpy as np
 
 import dataclasses
 
-from stance_sim.controller_params import DEFAULT_COMMAND_TAU, DEFAULT_DELAY, DEFAULT_INTEGRAL_LIMIT
-from stance_sim.model import JOINT_NAMES, StanceModel
-from stance_sim.muscles import MuscleParams
-from stance_sim.noise import MOTOR_MODES, NoiseChannel, check_seed
-from stance_sim.plant import Plant, Sensing, ground_shift_track, tick_time
-from stance_sim.timing import ticks, window_ticks
+from stance_sim.schema.controller_params import DEFAULT_COMMAND_TAU, DEFAULT_DELAY, DEFAULT_INTEGRAL_LIMIT
+from stance_sim.physics.model import JOINT_NAMES, StanceModel
+from stance_sim.physics.muscles import MuscleParams
+from stance_sim.physics.noise import MOTOR_MODES, NoiseChannel, check_seed
+from stance_sim.physics.plant import Plant, Sensing, ground_shift_track, tick_time
+from stance_sim.physics.timing import ticks, window_ticks
 
 from . import episode_kernel
 from .channels import DEFAULT_DELAYS, channel_inputs, expand_channel_gains
@@ -263,7 +263,7 @@ class EpisodeResult:
 
 def preset_episode(model: StanceModel, preset, n: int = 1) -> tuple[EpisodeSpec, dict]:
     """(EpisodeSpec of ``n`` identical rows, EpisodeConfig fields of its channels and pathways)
-    from a full :class:`stance_sim.preset.Preset`: its postures, u_ff (also the initial
+    from a full :class:`stance_sim.schema.preset.Preset`: its postures, u_ff (also the initial
     activation), gains and, when non-zero, the vestibular/visual group gains and the per-muscle
     force-feedback and integral gains; the fields are the delays and noise of the preset's
     ``vestibular``/``visual`` sections, the force delay, integral limit and command-filter τ of

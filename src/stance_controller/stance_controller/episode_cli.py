@@ -10,7 +10,7 @@ Modes (exactly one of ``--pd``, ``--preset``, ``--zero-excitation`` is required)
 * ``--zero-excitation``: u_ff = 0, all gains 0 (the model collapses).
 
 Postures (``--posture``, 7 angles in degrees) use the OpenSim coordinate names and signs in
-``stance_sim.model.JOINT_NAMES`` order; they set both the initial and the objective posture.
+``stance_sim.physics.model.JOINT_NAMES`` order; they set both the initial and the objective posture.
 Output: T_fail (s), fail reason, J_fail, J_stability (rad·s), J (Eq 16), ‖u_ff‖ = Σc² and, when
 computed, u_ff by Eq 15, then the wall time and the throughput (simulated seconds per wall second,
 summed over the copies). ``--json`` prints the same as strict JSON (non-finite numbers → null).
@@ -35,7 +35,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from stance_sim.controller_params import DEFAULT_DELAY
+from stance_sim.schema.controller_params import DEFAULT_DELAY
 from stance_sim.errors import UserInputError
 
 #: Activation window of the --pd mode (s), Eq 15.
@@ -93,7 +93,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _joint_names() -> tuple[str, ...]:
-    from stance_sim.model import JOINT_NAMES  # noqa: PLC0415
+    from stance_sim.physics.model import JOINT_NAMES  # noqa: PLC0415
     return tuple(JOINT_NAMES)
 
 
@@ -191,12 +191,12 @@ def _controller(args: argparse.Namespace, model, period: float, tau_fb: float | 
     a0 (1, M), gains (·, G), q_init, q_obj (7,) rad, the activation window (s, s) or None, the
     noise defaults, the channels and the delays (s; None where neither option nor preset gives
     one); writes the mode into ``info``."""
-    from stance_sim.preset import NOISE_DEFAULTS  # noqa: PLC0415
+    from stance_sim.schema.preset import NOISE_DEFAULTS  # noqa: PLC0415
 
     from .channels import Channels  # noqa: PLC0415
     from .gains import GAIN_NAMES, gains_to_array, pd_pattern  # noqa: PLC0415
     from .neural import expand_pairs  # noqa: PLC0415
-    from .preset import load_preset  # noqa: PLC0415
+    from stance_sim.schema.preset import load_preset  # noqa: PLC0415
 
     c: dict[str, Any] = dict(window=None, channels=Channels(), noise=dict(NOISE_DEFAULTS), tau_fb=tau_fb,
                              tau_tr=tau_tr, pathway_spec={}, pathway_fields={})
@@ -295,7 +295,7 @@ def _preset_pathways(model, pre) -> tuple[dict[str, np.ndarray], dict[str, Any]]
 
 def build(args: argparse.Namespace):
     """(model, EpisodeSpec, EpisodeConfig, info dict) for parsed arguments; UserInputError on bad input."""
-    from stance_sim.model import load_model  # noqa: PLC0415
+    from stance_sim.physics.model import load_model  # noqa: PLC0415
 
     period = 0.001
     tau_fb, tau_tr, pushes = _check_args(args, period)

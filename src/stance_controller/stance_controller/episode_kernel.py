@@ -4,10 +4,10 @@ Per control tick k of simulation b (the order of :func:`stance_controller.episod
 
   1. the sensing of the current state: MT lengths and velocities of the 70 tendons, their tendon
      forces (N) and, when the row uses a vestibular/visual channel, (θ, θ̇, x, ẋ)
-     (:mod:`stance_sim.sensors`);
+     (:mod:`stance_sim.physics.sensors`);
   2. :func:`stance_controller.control_kernel.control_row`: sensory noise, the delay lines of
      :mod:`stance_controller.schedule`, the feedback law, the τ_trans line → the excitation acting;
-  3. it acts over the tick: :func:`stance_sim.tick.plant_tick`;
+  3. it acts over the tick: :func:`stance_sim.physics.tick.plant_tick`;
   4. :func:`tally_tick`: Eq 18, J_stability += Σ_n |q_n − q_n(0)|·period while the simulation was
      standing during the tick; the activation summed over the Eq 15 window (ticks ``k_window`` =
      [k0, k1] of the state after the tick); the CoM/CoP trace.
@@ -28,8 +28,8 @@ from collections import namedtuple
 
 import numpy as np
 
-from stance_sim import sensors, tick
-from stance_sim.kernels import jit, stability_increment
+from stance_sim.physics import sensors, tick
+from stance_sim.physics.kernels import jit, stability_increment
 
 from .control_kernel import control_row, prefill_row, uses_channels
 
@@ -106,7 +106,7 @@ def _sense(pk, views, b, L, Ld, chan, crow, z):
 
 @jit
 def episode_row(pk, law, st, tal, b, n_ticks):
-    """Run simulation b's episode (module docstring): plant ``pk`` (stance_sim.tick.PlantKernel,
+    """Run simulation b's episode (module docstring): plant ``pk`` (stance_sim.physics.tick.PlantKernel,
     freshly reset), controller ``law`` and ``st`` (stance_controller.control_kernel), ``tal`` the
     :class:`Tally` it writes (its final_q too)."""
     views = tick.data_views(pk.addrs[b], pk.layout.idim)

@@ -9,16 +9,16 @@ L0 = MT lengths at the objective posture (m), L̇0 the reference velocity (0 in 
 vmax·l_o (m/s). This module holds what it is built from: the clip (:func:`bounded`), the
 vestibular/visual drive (:func:`channel_drive_row`, :mod:`stance_controller.channels`), and the
 sensory noise added to the sensing of tick k before it enters its delay line (:func:`sensed_row`:
-L + sd_L·L0·n, L̇ + sd_L̇·V_max·n, with n keyed on (seed, k, muscle), :mod:`stance_sim.noise`; white
+L + sd_L·L0·n, L̇ + sd_L̇·V_max·n, with n keyed on (seed, k, muscle), :mod:`stance_sim.physics.noise`; white
 or low-pass coloured; :func:`sensed_channel` for a channel's two signals).
 """
 from __future__ import annotations
 
 import numpy as np
 
-from stance_sim import noise
-from stance_sim.constants import ACTIVATION_MIN
-from stance_sim.kernels import jit
+from stance_sim.physics import noise
+from stance_sim.physics.constants import ACTIVATION_MIN
+from stance_sim.physics.kernels import jit
 
 #: Activation bounds: excitations are clipped to them (what the controller sends is what acts).
 U_MIN, U_MAX = ACTIVATION_MIN, 1.0

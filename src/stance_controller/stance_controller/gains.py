@@ -14,10 +14,10 @@ from stance_sim.errors import PresetError
 
 #: The nine muscle groups of Eq 11 and the 18 gain names, in the order of (B, 18) gain arrays
 #: (defined with the graph's contract: they are the controller's ``gains.<name>`` parameters).
-from stance_sim.contract import GAIN_GROUPS as GROUPS, GAIN_NAMES  # noqa: E402
+from stance_sim.schema.contract import GAIN_GROUPS as GROUPS, GAIN_NAMES  # noqa: E402
 #: The 9 group gains of the force-feedback (kf) and integral (ki) pathways, GROUPS order.
-from stance_sim.contract import FORCE_GAIN_NAMES, INTEGRAL_GAIN_NAMES  # noqa: E402
-from stance_sim.controller_params import per_muscle  # noqa: E402
+from stance_sim.schema.contract import FORCE_GAIN_NAMES, INTEGRAL_GAIN_NAMES  # noqa: E402
+from stance_sim.schema.controller_params import per_muscle  # noqa: E402
 #: Eq 12–14 scale of each group relative to the extensor gains (P, D).
 PATTERN_SCALE: dict[str, float] = {
     g: (0.2 if g == "biarticular" else 1.0 if g.endswith("_ext") else 0.5) for g in GROUPS

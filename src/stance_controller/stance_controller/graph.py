@@ -26,7 +26,7 @@ import sys
 import threading
 import time
 
-from stance_sim.contract import CONTROLLERS
+from stance_sim.schema.contract import CONTROLLERS
 from stance_sim.errors import UserInputError
 
 RECORDER_NODE = "stance_recorder"
@@ -45,7 +45,7 @@ def _ros_args(params: dict) -> list[str]:
 
 def plant_command(params: dict) -> list[str]:
     """Command line of a plant process with the given ROS parameters."""
-    return [sys.executable, "-m", "stance_sim.plant_node"] + _ros_args(params)
+    return [sys.executable, "-m", "stance_sim.ros.plant_node"] + _ros_args(params)
 
 
 def controller_command(params: dict, kind: str = "neural") -> list[str]:
@@ -124,7 +124,7 @@ class GraphMonitor:
         import rclpy
         from diagnostic_msgs.msg import DiagnosticStatus
 
-        from stance_sim import ros_common as rc
+        from stance_sim.ros import ros_common as rc
 
         self.rc = rc
         self.ctx = rclpy.Context()
@@ -141,7 +141,7 @@ class GraphMonitor:
         self.wall0 = time.monotonic()
         self._last_print = time.monotonic()
         self.node.create_subscription(DiagnosticStatus, rc.TOPIC_STATUS, self._status, rc.QOS_STATUS)
-        from stance_sim.contract import GRAPH_TOPICS
+        from stance_sim.schema.contract import GRAPH_TOPICS
 
         self.graph_topics = set(GRAPH_TOPICS)
 
@@ -249,7 +249,7 @@ def _check_args(args: argparse.Namespace) -> str | None:
     """Resolve --preset to a file path (in place) and check --record; the error message, or None."""
     if args.preset:
         from stance_sim.errors import PresetError
-        from stance_sim.preset import resolve_preset
+        from stance_sim.schema.preset import resolve_preset
 
         try:
             args.preset = str(resolve_preset(args.preset))
@@ -335,7 +335,7 @@ def _exit_code(recorder: subprocess.Popen | None, failed: bool, result: dict) ->
 
 def main(argv: list[str] | None = None) -> int:
     args = _parse(sys.argv[1:] if argv is None else argv)
-    from stance_sim.ros_common import ensure_localhost_discovery
+    from stance_sim.ros.ros_common import ensure_localhost_discovery
 
     ensure_localhost_discovery()
     env = dict(os.environ)

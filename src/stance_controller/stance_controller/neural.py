@@ -5,7 +5,7 @@ Per simulation b and muscle i, at control tick k (t_k = k·period):
     e_k    = u_ff + kp·(L_k − L0)/L0 + kd·(L̇_k − L̇0)/V_max        (computed from the sensing of tick k)
     u_k    = e_{k − n_fb − n_trans}                                 (the excitation acting at tick k)
 
-with n_fb = τ_fb/period and n_trans = τ_trans/period (``stance_sim.timing.ticks``), the sensing
+with n_fb = τ_fb/period and n_trans = τ_trans/period (``stance_sim.physics.timing.ticks``), the sensing
 before t = 0 taken as (L_initial, L̇ = 0). Which sample acts when is the one rule of
 :mod:`stance_controller.schedule` (the sensing passes its pathway's line, the computed excitation
 the τ_trans line, so a gain change acts on sensing already in flight); one tick is the compiled
@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from stance_sim.controller_params import DEFAULT_DELAY
+from stance_sim.schema.controller_params import DEFAULT_DELAY
 
 from . import control_kernel as ck
 from .channels import channel_use, noise_parameters

@@ -23,7 +23,7 @@ import sys
 import numpy as np
 
 from stance_sim.errors import UserInputError
-from stance_sim import ros_common as rc
+from stance_sim.ros import ros_common as rc
 
 from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402

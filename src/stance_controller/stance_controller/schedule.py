@@ -1,6 +1,6 @@
 """The controller's delay schedule: which sample of each pathway the excitation acting at tick k uses.
 
-Every sensory pathway registers its own delay n_p = τ_p / period (ticks, ``stance_sim.timing.ticks``):
+Every sensory pathway registers its own delay n_p = τ_p / period (ticks, ``stance_sim.physics.timing.ticks``):
 
   proprioceptive  MT length L (m) and lengthening velocity L̇ (m/s) of every muscle    τ_fb
   vestibular      HAT pitch θ (rad) and its rate θ̇ (rad/s)                           vestibular delay
@@ -39,8 +39,8 @@ from collections import namedtuple
 
 import numpy as np
 
-from stance_sim.kernels import jit
-from stance_sim.timing import ticks as to_ticks
+from stance_sim.physics.kernels import jit
+from stance_sim.physics.timing import ticks as to_ticks
 
 #: line ids, in the order of every Lines array
 PROPRIOCEPTIVE, VESTIBULAR, VISUAL, FORCE, TRANSMISSION = range(5)
@@ -86,7 +86,7 @@ class DelaySchedule:
     """The delays of one controller (see the module docstring): each pathway registers its own,
     in s; ``lead`` and the compiled :class:`Lines` follow from them.
 
-        sch = DelaySchedule(period=0.001, tau_trans=DEFAULT_DELAY)   # stance_sim.controller_params
+        sch = DelaySchedule(period=0.001, tau_trans=DEFAULT_DELAY)   # stance_sim.schema.controller_params
         sch.register("proprioceptive", DEFAULT_DELAY)
         sch.register("vestibular", 0.05, used=False)     # registered, no gains: not sensed
         sch.lead                                         # 80 ticks

@@ -16,11 +16,11 @@ import yaml
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.rosbag2 import ReaderError
 
-from stance_sim import contract as _C
+from stance_sim.schema import contract as _C
 from stance_sim.errors import UserInputError
 
-from stance_sim import bag_paths
-from stance_sim.bag_paths import storage_files
+from stance_sim.tools import bag_paths
+from stance_sim.tools.bag_paths import storage_files
 
 from .bagrecover import BagRecoveryError, Recovery, scan_storage
 from .bagwriter import BagWriter, typestore
@@ -89,7 +89,7 @@ def _stamp(h) -> float:
 
 
 def find_bag(path: str | pathlib.Path) -> pathlib.Path:
-    """:func:`stance_sim.bag_paths.find_bag`, its error as BagFormatError (naming the path)."""
+    """:func:`stance_sim.tools.bag_paths.find_bag`, its error as BagFormatError (naming the path)."""
     try:
         return bag_paths.find_bag(path)
     except bag_paths.BagPathError as exc:

@@ -10,7 +10,7 @@ import json
 import pathlib
 import sys
 
-from stance_sim.contract import SIDES
+from stance_sim.schema.contract import SIDES
 
 from .bagio import BagFormatError, read_recording
 from .jsonutil import dumps

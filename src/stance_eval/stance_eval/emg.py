@@ -28,16 +28,16 @@ import pathlib
 
 import numpy as np
 
-from stance_sim.emg_reference import (MEASURED_MUSCLES, MODEL_MUSCLE, EmgRange, EmgRangeError,  # noqa: F401
+from stance_sim.schema.emg_reference import (MEASURED_MUSCLES, MODEL_MUSCLE, EmgRange, EmgRangeError,  # noqa: F401
                                       deviation, load_emg_reference, shipped_ranges_path)
 
 DEFAULT_RANGES = shipped_ranges_path()
-"""The shipped ranges (``stance_sim/data/emg_ranges.yaml``, read by ``stance_sim.emg_reference``)."""
+"""The shipped ranges (``stance_sim/schema/data/emg_ranges.yaml``, read by ``stance_sim.schema.emg_reference``)."""
 
 
 def load_ranges(path: str | pathlib.Path | None = None) -> dict[str, EmgRange]:
     """Read a ranges YAML (``muscles: {name: {range: [low, high], source_id, note}}``; also the
-    short form ``name: [low, high]``) with :func:`stance_sim.emg_reference.load_emg_reference`.
+    short form ``name: [low, high]``) with :func:`stance_sim.schema.emg_reference.load_emg_reference`.
 
     Unknown muscle names and malformed ranges raise ValueError (EmgRangeError) naming the field.
     """

@@ -28,7 +28,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
 from stance_sim.errors import UserInputError
-from stance_sim.contract import SIDES
+from stance_sim.schema.contract import SIDES
 
 from . import emg
 from .bagio import StanceRecording, Stream
@@ -170,8 +170,8 @@ class EvaluatorNode(Node):
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Console entry point `stance-evaluator` (through ``stance_sim.ros_common.run_main``)."""
-    from stance_sim.ros_common import run_main
+    """Console entry point `stance-evaluator` (through ``stance_sim.ros.ros_common.run_main``)."""
+    from stance_sim.ros.ros_common import run_main
 
     return run_main(EvaluatorNode, sys.argv if argv is None else ["stance-evaluator", *argv],
                     executor="single")

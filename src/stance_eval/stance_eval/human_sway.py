@@ -1,4 +1,4 @@
-"""A recording's AP CoP sway against the human BDS table (``stance_sim.sway``), no rclpy.
+"""A recording's AP CoP sway against the human BDS table (``stance_sim.schema.sway``), no rclpy.
 
 Window: the human trials are 60 s long, so a recording that covers 10–70 s is measured over
 10–70 s (the first 10 s, the settling from the initial posture, left out); a shorter one over
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from stance_sim import sway
+from stance_sim.schema import sway
 
 from . import metrics
 from .reference import human_reference

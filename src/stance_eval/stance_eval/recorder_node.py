@@ -51,8 +51,8 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from stance_sim.errors import UserInputError
-from stance_sim import contract as _C
-from stance_sim.contract import STORAGES, check_choice
+from stance_sim.schema import contract as _C
+from stance_sim.schema.contract import STORAGES, check_choice
 
 from .bagwriter import BagWriter, make_qos
 from .gaps import GapCounter, cdr_stamp_ns
@@ -372,8 +372,8 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Console entry point `stance-record` (through ``stance_sim.ros_common.run_main``)."""
-    from stance_sim.ros_common import run_main
+    """Console entry point `stance-record` (through ``stance_sim.ros.ros_common.run_main``)."""
+    from stance_sim.ros.ros_common import run_main
 
     argv = sys.argv[1:] if argv is None else argv
     args, ros_args = parse_args(argv)

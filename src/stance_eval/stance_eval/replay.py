@@ -84,7 +84,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--topics", nargs="+", help="topics to replay (default: all; /clock always)")
     p.add_argument("--loop", action="store_true")
     args, ros_args = p.parse_known_args(sys.argv[1:] if argv is None else argv)
-    from stance_sim.ros_common import run_main
+    from stance_sim.ros.ros_common import run_main
 
     def body(node, _ex, stopped) -> int:
         n = replay(node, args.bag, args.rate, args.topics, args.loop, should_stop=stopped)

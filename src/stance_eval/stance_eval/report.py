@@ -206,7 +206,7 @@ def render_markdown(res: dict, figures: list[str], paper_uff: float = 2.07) -> s
         e = hum[hid]
         L.append(f"- `{hid}`: {e['source']['citation']} — found in {e['found_in']}.")
     if res.get("sway_human"):
-        L.append(f"- Human sway table: {res['sway_human']['source']} — shipped as stance_sim/data/human_sway_bds.yaml "
+        L.append(f"- Human sway table: {res['sway_human']['source']} — shipped as stance_sim/schema/data/human_sway_bds.yaml "
                  "with its definitions.")
     L.append("- Paper values: Jiang et al. 2016, PLoS ONE 11(9):e0163212, Tables 3–5 and Fig 8 text.")
     return "\n".join(L) + "\n"
@@ -221,7 +221,7 @@ def human_sway_lines(hs: dict) -> list[str]:
     """Markdown of the "Sway against human data" section for ``metrics.json``'s ``sway_human``."""
     L = ["## Sway against human data", "",
          f"Human: {hs['source']} (one value per trial; p10–p50–p90 over the {hs['n_trials']} trials). "
-         "Processed as the human data were (`stance_sim.sway`): CoP AP resampled to 100 Hz, 10 Hz low-pass "
+         "Processed as the human data were (`stance_sim.schema.sway`): CoP AP resampled to 100 Hz, 10 Hz low-pass "
          "(4th-order Butterworth, zero phase), mean removed; spectra from the Hann-windowed periodogram over "
          f"0.05–5 Hz. Window {hs['window_rule']}.", ""]
     if not hs.get("computed"):

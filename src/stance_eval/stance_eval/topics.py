@@ -1,4 +1,4 @@
-"""The live graph's topic contract (names from ``stance_sim.contract``) and recording QoS.
+"""The live graph's topic contract (names from ``stance_sim.schema.contract``) and recording QoS.
 
 Pure data, no rclpy: names and ROS 2 type names ("pkg/msg/Type", the form rosbag2 stores).
 """
@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from stance_sim import contract as _C
+from stance_sim.schema import contract as _C
 
 CONTRACT_TOPICS: dict[str, str] = dict(_C.GRAPH_TOPICS)
 """Topic → type of every topic the recorder takes by default (all /stance/*, /joint_states, /clock)."""

@@ -79,7 +79,7 @@ def _dask(opts: BackendOptions) -> Iterator[Any]:
 
 @contextlib.contextmanager
 def _graph(opts: BackendOptions) -> Iterator[Any]:
-    from stance_sim.model import load_model
+    from stance_sim.physics.model import load_model
     from .graph_backend import GraphBackend, LocalGraphs
     if opts.graphs < 1:
         raise UserInputError(f"graphs: must be >= 1, got {opts.graphs}")

@@ -20,8 +20,8 @@ from typing import Any
 
 import numpy as np
 
-from stance_sim.contract import MUSCLE_SETS
-from stance_sim.controller_params import DEFAULT_DELAY
+from stance_sim.schema.contract import MUSCLE_SETS
+from stance_sim.schema.controller_params import DEFAULT_DELAY
 from stance_sim.errors import UserInputError
 
 from .backends import CHOICES as BACKEND_CHOICES
@@ -114,7 +114,7 @@ def _joint_arguments(ap: argparse.ArgumentParser) -> None:
     g.add_argument("--validate-top", type=int, default=4, help="candidates validated")
     g.add_argument("--wall-budget", type=float, default=None,
                    help="minutes; stop after the generation that passes it (continue with --resume)")
-    g.add_argument("--emg-ranges", default=None, help="EMG range YAML (default: the shipped stance_sim/data/emg_ranges.yaml)")
+    g.add_argument("--emg-ranges", default=None, help="EMG range YAML (default: the shipped stance_sim/schema/data/emg_ranges.yaml)")
     g.add_argument("--preset-name", default=None, help="default opt_joint_<label>_seed<seed>")
     g.add_argument("--no-preset", action="store_true", help="write no preset")
     g.add_argument("--channels", nargs="*", choices=("vestibular", "visual"), default=(),
@@ -240,7 +240,7 @@ def run_stage(args: argparse.Namespace, observer: Observer | None = None) -> int
     ``resume``). UserInputError on a bad option.
     """
     run = run_folder(args)
-    from stance_sim.model import load_model
+    from stance_sim.physics.model import load_model
     model = load_model(args.model, muscle_set=args.muscle_set)
     if args.stage == "joint":
         from .joint_cli import joint_label, report_joint, run_joint_stage

@@ -1,9 +1,9 @@
 """Measured EMG ranges for the optimizer's plausibility columns (fractions of MVC, 0–1).
 
-The range file and its one reader live in the bottom layer (``stance_sim.emg_reference``), which
+The range file and its one reader live in the bottom layer (``stance_sim.schema.emg_reference``), which
 the evaluator uses too: ``muscles: {measured_name: {range: [low, high], source_id, note}}`` (or
 ``name: [low, high]``), ``null`` for an unknown bound. The default is the shipped
-``stance_sim/data/emg_ranges.yaml``; pass another path to use other ranges. ``MODEL_MUSCLE`` is
+``stance_sim/schema/data/emg_ranges.yaml``; pass another path to use other ranges. ``MODEL_MUSCLE`` is
 the Jiang 2016 Table 3 mapping (measured muscle → model muscle base name).
 
 Example::
@@ -19,12 +19,12 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from stance_sim.emg_reference import MODEL_MUSCLE, EmgRangeError, deviation, load_emg_reference, shipped_ranges_path
+from stance_sim.schema.emg_reference import MODEL_MUSCLE, EmgRangeError, deviation, load_emg_reference, shipped_ranges_path
 
 __all__ = ["DEFAULT_PATH", "MODEL_MUSCLE", "EmgBounds", "EmgRangeError", "deviation", "emg_deviations",
            "load_emg_ranges", "measured_activations", "outside_count"]
 
-#: The shipped range file (``stance_sim/data/emg_ranges.yaml``).
+#: The shipped range file (``stance_sim/schema/data/emg_ranges.yaml``).
 DEFAULT_PATH = shipped_ranges_path()
 
 EmgBounds = tuple[float | None, float | None]

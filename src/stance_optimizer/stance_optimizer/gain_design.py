@@ -162,7 +162,7 @@ def write_preset(path: str | pathlib.Path, name: str, model: Any, problem: GainP
     """Save the design as a controller preset (Table 2 analogue) with provenance; ``channels``: its
     vestibular/visual sections (``stance_controller.channels.Channels.sections``), if any."""
     from stance_controller.gains import GAIN_NAMES
-    from stance_controller.preset import JOINT_NAMES, Preset, save_preset
+    from stance_sim.schema.preset import JOINT_NAMES, Preset, save_preset
     pair_names = list(model.pair_names)
     u35, asym = uff_pairs(problem.u_ff, model.pair_index, len(pair_names))
     posture = {n: float(v) for n, v in zip(JOINT_NAMES, problem.posture)}

@@ -71,7 +71,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from stance_sim import contract as C
+from stance_sim.schema import contract as C
 
 #: Namespace prefix of the graphs LocalGraphs starts.
 NS_PREFIX = "/stance_graph_"
@@ -136,7 +136,7 @@ class _Slot:
         from rcl_interfaces.srv import SetParameters
         from std_srvs.srv import Trigger
 
-        from stance_sim import ros_common as rc
+        from stance_sim.ros import ros_common as rc
 
         self.ns = ns
         self.plant_node = C.absolute(C.PLANT_NODE, ns)
@@ -193,7 +193,7 @@ class GraphEpisodes:
                  call_timeout: float = 2.0, retries: int = 4) -> None:
         import rclpy
 
-        from stance_sim import ros_common as rc
+        from stance_sim.ros import ros_common as rc
 
         if not namespaces:
             raise ValueError("namespaces: need at least one graph")
@@ -397,8 +397,8 @@ CORE_PREFIXES = ("u_ff.", "gains.", "objective_posture.", "tau_fb", "tau_trans",
 
 def to_graph_job(params, plant: dict[str, Any]) -> Job:
     """The Job of one ``ControllerParams`` (its 18 group gains and 35 pair values as they are, by
-    ``stance_sim.controller_params.to_ros`` names) with the plant parameters ``plant``."""
-    from stance_sim.controller_params import to_ros, zero_params
+    ``stance_sim.schema.controller_params.to_ros`` names) with the plant parameters ``plant``."""
+    from stance_sim.schema.controller_params import to_ros, zero_params
 
     defaults = to_ros(zero_params(list(params.require_u_ff())))
     ctrl = {k: v for k, v in to_ros(params).items() if k.startswith(CORE_PREFIXES) or v != defaults[k]}
@@ -407,7 +407,7 @@ def to_graph_job(params, plant: dict[str, Any]) -> Job:
 
 def from_graph_job(job: Job, pair_names: Sequence[str] | None = None):
     """(ControllerParams, plant parameters) of a Job (inverse of :func:`to_graph_job`)."""
-    from stance_sim.controller_params import from_ros
+    from stance_sim.schema.controller_params import from_ros
 
     return from_ros(job.controller, pair_names), dict(job.plant)
 
@@ -482,7 +482,7 @@ class GraphBackend:
                  alive: Callable[[], None] | None = None, call_timeout: float = 2.0,
                  retries: int = 4) -> None:
         if model is None:
-            from stance_sim.model import load_model
+            from stance_sim.physics.model import load_model
 
             model = load_model()
         self.model = model
@@ -549,7 +549,7 @@ class LocalGraphs:
 
         try:
             for ns in self.namespaces:
-                plant = [sys.executable, "-m", "stance_sim.plant_node"] + _ros_args(self.plant_params) \
+                plant = [sys.executable, "-m", "stance_sim.ros.plant_node"] + _ros_args(self.plant_params) \
                     + ["-r", f"__ns:={ns}"]
                 ctrl = controller_command(self.controller) + _ros_args(self.controller_params) \
                     + ["-r", f"__ns:={ns}", "-r", f"/clock:={ns}/clock"]

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from stance_sim.controller_params import DEFAULT_DELAY
+from stance_sim.schema.controller_params import DEFAULT_DELAY
 
 
 def joint_label(args: argparse.Namespace) -> str:
@@ -71,7 +71,7 @@ def settings_from_args(args: argparse.Namespace, channel_fields: dict | None = N
 def run_joint_stage(args: argparse.Namespace, run: pathlib.Path, model: Any, backend: Any,
                     observer: Any = None) -> None:
     """The joint design of parsed options into ``run``; ``observer``: see joint_design.run_joint."""
-    from stance_controller.preset import load_preset
+    from stance_sim.schema.preset import load_preset
     from stance_sim.errors import PresetError
     from . import joint_design as JD
     from . import joint_report as JR

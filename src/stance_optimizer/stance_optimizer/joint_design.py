@@ -111,7 +111,7 @@ class JointSettings:
     channel_fields: tuple[tuple[str, float], ...] = ()
 
     def __post_init__(self) -> None:
-        from stance_sim.contract import CHANNEL_NAMES, GAIN_GROUPS
+        from stance_sim.schema.contract import CHANNEL_NAMES, GAIN_GROUPS
         bad = [c for c in self.channels if c not in CHANNEL_NAMES]
         if bad:
             raise ValueError(f"channels: unknown {bad} (known: {list(CHANNEL_NAMES)})")
@@ -260,14 +260,14 @@ class JointParametrisation:
     @property
     def channel_index(self) -> np.ndarray:
         """Entries of the (36,) channel gains that are searched, in x order."""
-        from stance_sim.contract import CHANNEL_NAMES, GAIN_GROUPS, GAIN_NAMES
+        from stance_sim.schema.contract import CHANNEL_NAMES, GAIN_GROUPS, GAIN_NAMES
         groups = self.channel_groups or GAIN_GROUPS
         return np.array([CHANNEL_NAMES.index(c) * N_GAINS + j for c in CHANNEL_NAMES if c in self.channels
                          for j, n in enumerate(GAIN_NAMES) if n.split("_", 1)[1] in groups], dtype=int)
 
     @property
     def channel_scale(self) -> np.ndarray:
-        from stance_sim.contract import CHANNEL_NAMES, GAIN_NAMES
+        from stance_sim.schema.contract import CHANNEL_NAMES, GAIN_NAMES
         return np.array([CHANNEL_SCALE[(CHANNEL_NAMES[i // N_GAINS], GAIN_NAMES[i % N_GAINS][:2])]
                          for i in self.channel_index])
 

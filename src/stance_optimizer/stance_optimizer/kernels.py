@@ -5,7 +5,7 @@ its own parameter row and the header, so any split of the rows over workers give
 numbers. ``episode`` runs :func:`stance_controller.episode.run_episodes`; ``analytic`` is a cheap
 deterministic function for tests and for exercising the transport.
 
-Episode row layout (P = 294, all SI, joint order ``stance_sim.model.JOINT_NAMES``, muscle order
+Episode row layout (P = 294, all SI, joint order ``stance_sim.physics.model.JOINT_NAMES``, muscle order
 ``StanceModel.muscle_names``)::
 
     [0:7]     initial_posture (rad)      [7:14]    objective_posture (rad)
@@ -39,7 +39,7 @@ mvelo_mm_s, mfreq_hz, f95_hz, low_frac, range_ratio (nan for a row that fell). T
 (strings, '' while standing) travel beside the array (see :mod:`stance_optimizer.ros_wire`).
 
 A kernel returns either the result array or ``(array, per-row strings)``. One controller
-parameter set (``stance_sim.controller_params.ControllerParams``) becomes a row with
+parameter set (``stance_sim.schema.controller_params.ControllerParams``) becomes a row with
 :func:`to_kernel_row` and its header fields with :func:`to_kernel_header`; :func:`from_kernel_row`
 reads it back (u_ff equal within each pair, gains within each group, or ValueError).
 """
@@ -76,7 +76,7 @@ EPISODE_R = 4 + N_MUSCLES + N_JOINTS
 #: result width with the sway block (stance_optimizer.trace_measures.COLUMNS) appended
 N_SWAY = 8
 EPISODE_R_SWAY = EPISODE_R + N_SWAY
-from stance_sim.contract import MUSCLE_SETS, TENDONS  # noqa: E402  (header codes = their positions)
+from stance_sim.schema.contract import MUSCLE_SETS, TENDONS  # noqa: E402  (header codes = their positions)
 
 
 def pack_episode_rows(spec: Any) -> np.ndarray:
@@ -157,7 +157,7 @@ def pack_episode_header(config: Any, muscle_set: str = "gait2392", sphere_names:
                         sway_window: tuple[float, float] | None = None) -> np.ndarray:
     """Pack an ``EpisodeConfig`` (plus the model's muscle set) into the (28,) header; with
     ``sway_window`` (t1, t2) s the (31,) header that asks for the sway result block."""
-    from stance_sim.noise import MOTOR_MODES
+    from stance_sim.physics.noise import MOTOR_MODES
     if config.tendon not in TENDONS:
         raise ValueError(f"EpisodeConfig.tendon must be one of {TENDONS}, got {config.tendon!r}")
     if muscle_set not in MUSCLE_SETS:
@@ -197,7 +197,7 @@ def unpack_episode_header(header: np.ndarray) -> tuple[dict[str, Any], str]:
     The failure-sphere code comes back as ``kw['failure_spheres_code']`` (needs the model's sphere
     names to become names, see :func:`mask_spheres`).
     """
-    from stance_sim.noise import MOTOR_MODES
+    from stance_sim.physics.noise import MOTOR_MODES
     h = np.asarray(header, dtype=float)
     if h.shape not in ((EPISODE_H,), (_EPISODE_H_V2,), (_EPISODE_H_V1,), (EPISODE_H_SWAY,)):
         raise ValueError(f"episode header has shape {h.shape}, expected ({EPISODE_H},) or ({EPISODE_H_SWAY},)")
@@ -272,7 +272,7 @@ def to_kernel_row(params: Any, model: Any, initial_posture: Any, initial_activat
     """The (P,) episode row of one ``ControllerParams`` on ``model``: its u_ff, kp, kd expanded per
     muscle, the initial posture (7,) rad and activation (M,) (default: u_ff per muscle, as a preset
     starts); channel and pathway columns only when they are active (P = 294, 330 or 470)."""
-    from stance_sim.controller_params import to_episode
+    from stance_sim.schema.controller_params import to_episode
 
     spec, _ = to_episode(params, model)
     act = spec["u_ff"] if initial_activation is None else initial_activation
@@ -287,7 +287,7 @@ def to_kernel_header(params: Any, muscle_set: str = "gait2392", sphere_names: An
     """The (28,) header of an episode of ``params``: its EpisodeConfig controller fields plus
     ``episode`` (the other EpisodeConfig fields: duration, dt, tendon, …)."""
     from stance_controller.episode import EpisodeConfig
-    from stance_sim.controller_params import episode_config_fields
+    from stance_sim.schema.controller_params import episode_config_fields
 
     return pack_episode_header(EpisodeConfig(**episode_config_fields(params), **episode), muscle_set, sphere_names)
 
@@ -307,10 +307,10 @@ def from_kernel_row(row: np.ndarray, header: np.ndarray, model: Any) -> tuple[An
     its header; ValueError when u_ff differs within a left/right pair or a gain within its group
     (the controller's parameters are per pair and per group)."""
     from stance_controller.episode import EpisodeConfig
-    from stance_sim.contract import CHANNEL_SIGNALS, FORCE_GAIN_NAMES, GAIN_GROUPS, GAIN_NAMES, INTEGRAL_GAIN_NAMES
-    from stance_sim.controller_params import (ChannelParams, CommandFilterParams, ControllerParams,
+    from stance_sim.schema.contract import CHANNEL_SIGNALS, FORCE_GAIN_NAMES, GAIN_GROUPS, GAIN_NAMES, INTEGRAL_GAIN_NAMES
+    from stance_sim.schema.controller_params import (ChannelParams, CommandFilterParams, ControllerParams,
                                               ForceFeedbackParams, IntegralParams)
-    from stance_sim.param_checks import JOINT_NAMES
+    from stance_sim.schema.param_checks import JOINT_NAMES
 
     f = {k: v[0] for k, v in unpack_episode_rows(np.asarray(row, dtype=float)[None]).items()}
     kw, _ = unpack_episode_header(header)
@@ -356,7 +356,7 @@ class EpisodeKernel:
 
     def model(self, muscle_set: str) -> Any:
         if muscle_set not in self._models:
-            from stance_sim.model import load_model
+            from stance_sim.physics.model import load_model
             self._models[muscle_set] = load_model(self.model_path, muscle_set=muscle_set)
         return self._models[muscle_set]
 

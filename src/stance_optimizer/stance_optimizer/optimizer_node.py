@@ -30,7 +30,7 @@ from rclpy.parameter import Parameter
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
-from stance_sim import ros_common as rc
+from stance_sim.ros import ros_common as rc
 from stance_sim.errors import UserInputError
 
 from . import cli

@@ -56,7 +56,7 @@ class WorkerPool:
         from rclpy.executors import SingleThreadedExecutor
         self._own_context = False
         if context is None and not rclpy.ok():
-            from stance_sim.ros_common import ensure_localhost_discovery
+            from stance_sim.ros.ros_common import ensure_localhost_discovery
             ensure_localhost_discovery()
             rclpy.init()
             self._own_context = True

@@ -143,7 +143,7 @@ def settings_from_args(args: argparse.Namespace, sets: dict[str, tuple], noisy_o
 
 def run_robust_stage(args: argparse.Namespace, run: pathlib.Path, model: Any, backend: Any) -> dict | None:
     """Run the design; returns the best validated candidate (None when cut by the wall budget)."""
-    from stance_controller.preset import load_preset, resolve_preset
+    from stance_sim.schema.preset import load_preset, resolve_preset
     from stance_sim.errors import PresetError
     from .evaluators import EpisodeEvaluator
     from .robust_design import run_robust
@@ -218,8 +218,8 @@ def write_robust_preset(path: pathlib.Path, name: str, seed_preset: Any, param: 
     ``candidates`` the validated ones, for the seed's own validation J)."""
     from stance_controller.channels import Channels
     from stance_controller.gains import GAIN_NAMES
-    from stance_controller.preset import save_preset
-    from stance_sim.contract import FORCE_GAIN_NAMES, INTEGRAL_GAIN_NAMES
+    from stance_sim.schema.preset import save_preset
+    from stance_sim.schema.contract import FORCE_GAIN_NAMES, INTEGRAL_GAIN_NAMES
     v = cand["values"]
     changes: dict[str, Any] = {"name": name, "gains": {n: float(g) for n, g in zip(GAIN_NAMES, v["gains"])}}
     if "u_ff" in v:
@@ -264,7 +264,7 @@ def main(argv: list[str] | None = None) -> int:
         raise _fail("--backend graph carries no sway numbers; use direct, ros (--workers) or dask")
     run = pathlib.Path(args.out or f"runs/{_dt.date.today().isoformat()}-robust")
     run.mkdir(parents=True, exist_ok=True)
-    from stance_sim.model import load_model
+    from stance_sim.physics.model import load_model
     from .cli import _backend
     model = load_model(args.model, muscle_set=args.muscle_set)
     with _backend(args) as backend:

@@ -12,7 +12,7 @@ direct, ROS workers, dask — the same numbers). Its cost (minimised) is
 * p2p: CoP AP peak-to-peak (mm) over the second half of the noise-free nominal episode
   (F0 × 1, +0 ms; run beside the ensemble when it is not part of it): a design whose noise-free
   sway does not die out (a limit cycle) pays for it;
-* D = :func:`stance_sim.sway.human_distance` of the six human-table measures over the second half
+* D = :func:`stance_sim.schema.sway.human_distance` of the six human-table measures over the second half
   of each noisy episode (capped at SWAY_CAP; needs a second half ≥ 10 s, shorter episodes have no
   sway term), r its CoP/CoM AP range ratio (humans ≈ 1.2).
 
@@ -42,7 +42,7 @@ from .cma_loop import (CmaResult, CmaSettings, Evaluation, GenerationRecord, Wal
 from .progress import Progress
 from .robust_ensemble import CORNERS, NINE_CELLS, Condition, aggregate, condition_config, parse_aggregate, shortfall
 from .robust_param import RobustParametrisation
-from stance_sim.sway import MIN_WINDOW_S
+from stance_sim.schema.sway import MIN_WINDOW_S
 
 from .trace_measures import COLUMNS
 
@@ -149,7 +149,7 @@ def human_sway_term(sway: np.ndarray, noisy: np.ndarray, human: Any, fell: np.nd
     """Mean over the noisy conditions of min(D, SWAY_CAP) + max(0, r − 2)² (λ,); an episode that
     fell (``fell`` (λ, C)) counts SWAY_CAP, one without measures (window < 10 s) does not count;
     0 for a candidate with none counted."""
-    from stance_sim.sway import MEASURES, human_distance
+    from stance_sim.schema.sway import MEASURES, human_distance
     lam = sway.shape[0]
     fell = np.zeros(sway.shape[:2], dtype=bool) if fell is None else np.asarray(fell, dtype=bool)
     out = np.zeros(lam)
@@ -178,7 +178,7 @@ def robust_objective(param: RobustParametrisation, make_episodes: MakeEpisodes, 
     want_sway = settings.w_limit_cycle > 0 or (settings.w_sway > 0 and bool(noisy.any()))
     human = None
     if settings.w_sway > 0:
-        from stance_sim.sway import load_human_sway
+        from stance_sim.schema.sway import load_human_sway
         human = load_human_sway()
 
     def evaluate(X: np.ndarray) -> Evaluation:

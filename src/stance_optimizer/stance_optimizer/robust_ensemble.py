@@ -19,8 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from stance_sim.contract import CHANNEL_DELAYS
-from stance_sim.controller_params import DEFAULT_DELAY
+from stance_sim.schema.contract import CHANNEL_DELAYS
+from stance_sim.schema.controller_params import DEFAULT_DELAY
 
 
 @dataclasses.dataclass(frozen=True)

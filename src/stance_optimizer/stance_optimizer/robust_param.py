@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from stance_sim.controller_params import DEFAULT_COMMAND_TAU, DEFAULT_DELAY, DEFAULT_INTEGRAL_LIMIT
+from stance_sim.schema.controller_params import DEFAULT_COMMAND_TAU, DEFAULT_DELAY, DEFAULT_INTEGRAL_LIMIT
 
 from .robust_ensemble import NoiseProfile, Timing
 
@@ -67,7 +67,7 @@ class RobustSeed:
             noise = NoiseProfile(**n, **{k: v for k, v in ch.items() if k.endswith("noise")})
         timing = Timing(float(preset.tau_fb), float(preset.tau_trans), ch["vestibular_delay"], ch["visual_delay"])
         ig, ff, cf = (preset.pathway(k) for k in ("integral", "force_feedback", "command_filter"))
-        from stance_sim.contract import FORCE_GAIN_NAMES, INTEGRAL_GAIN_NAMES
+        from stance_sim.schema.contract import FORCE_GAIN_NAMES, INTEGRAL_GAIN_NAMES
         ki = np.array([float(ig["gains"][n]) for n in INTEGRAL_GAIN_NAMES])
         kf = np.array([float(ff["gains"][n]) for n in FORCE_GAIN_NAMES])
         return cls(spec=spec, gains=preset.gains_array().astype(float),

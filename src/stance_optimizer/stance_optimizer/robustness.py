@@ -60,7 +60,7 @@ NOISE_PROFILES = ("options", "preset")
 
 def _seed_list(seeds: Any) -> tuple[int, ...]:
     """Noise seeds of a grid: an int N → (1, …, N); a sequence → its seeds (distinct, >= 0)."""
-    from stance_sim.noise import check_seed
+    from stance_sim.physics.noise import check_seed
     if isinstance(seeds, (int, np.integer)) and not isinstance(seeds, bool):
         if seeds < 1:
             raise RobustnessError(f"seeds: a count must be >= 1, got {seeds!r}")
@@ -167,7 +167,7 @@ def preset_setup(model: Any, preset_path: str | os.PathLike):
     channel and pathway gains; the channels' delays and noise, the force delay, integral limit
     and command-filter τ)."""
     from stance_controller.episode import preset_episode
-    from stance_controller.preset import load_preset
+    from stance_sim.schema.preset import load_preset
     p = load_preset(preset_path, pair_names=list(model.pair_names))
     if not p.complete:
         raise RobustnessError(f"preset {preset_path}: needs u_ff, gains and postures (a full preset)")
@@ -258,7 +258,7 @@ class _Runner:
 
     def _model(self):
         if not hasattr(self._local, "model"):
-            from stance_sim.model import load_model
+            from stance_sim.physics.model import load_model
             self._local.model = load_model(self.grid.model, muscle_set=self.grid.muscle_set)
             self._local.spec, self._local.preset, self._local.fields = preset_setup(self._local.model,
                                                                                     self.grid.preset)
@@ -294,7 +294,7 @@ def run_grid(grid: GridSpec, checkpoint: str | os.PathLike, threads: int = 2, re
     if threads < 1:
         raise RobustnessError(f"threads must be >= 1, got {threads}")
     if grid.noise_profile == "preset":
-        from stance_controller.preset import load_preset
+        from stance_sim.schema.preset import load_preset
         noise_profile(grid, load_preset(grid.preset))
     path = pathlib.Path(checkpoint)
     done: dict[str, dict] = {}
@@ -354,7 +354,7 @@ def _cell(grid: GridSpec, rs: list[dict], s: float, d: float, n: float) -> dict[
 def result_document(grid: GridSpec, records: list[dict], wall_s: float) -> dict[str, Any]:
     """The grid, its noise profile, its episodes in grid order, each cell's summary and, for
     episodes of 20 s or more, the sway window, the human table and the sway trends."""
-    from stance_controller.preset import load_preset
+    from stance_sim.schema.preset import load_preset
     cells = []
     for n in grid.noise_levels:
         for s in grid.strengths:

@@ -103,7 +103,7 @@ def _noise_args(args: argparse.Namespace, preset) -> dict:
     if args.seeds is None:
         seeds = 1
         if profile == "preset":
-            from stance_controller.preset import load_preset
+            from stance_sim.schema.preset import load_preset
             noise = load_preset(preset).noise
             seeds = (noise["seed"],) if noise is not None else 1
     else:
@@ -116,7 +116,7 @@ def _noise_args(args: argparse.Namespace, preset) -> dict:
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    from stance_sim.preset import PresetError, resolve_preset
+    from stance_sim.schema.preset import PresetError, resolve_preset
     try:
         preset = resolve_preset(args.preset)
     except PresetError as exc:

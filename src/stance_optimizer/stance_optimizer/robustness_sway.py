@@ -1,7 +1,7 @@
 """Human sway measures on a survival map: per standing episode, per cell, against the human table.
 
 Every grid episode that stands the whole duration gets the six AP CoP measures of the human
-table (``stance_sim.sway.ap_measures``: rms_mm, range_mm, mvelo_mm_s, mfreq_hz, f95_hz,
+table (``stance_sim.schema.sway.ap_measures``: rms_mm, range_mm, mvelo_mm_s, mfreq_hz, f95_hz,
 low_frac) and the CoP/CoM AP range ratio (``com_cop_range_ratio``), from the episode's CoM x and
 CoP x after every control tick (m, x anterior, world frame; ``run_episodes(..., trace=True)``).
 The window is the human table's 60-s window, 10–70 s, for a 70-s episode; otherwise the second
@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from stance_sim import sway
+from stance_sim.schema import sway
 
 #: The human table's protocol: 60 s of CoP from 10 s into a 70-s trial (s).
 HUMAN_EPISODE_S = 70.0

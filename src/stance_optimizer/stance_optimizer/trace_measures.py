@@ -4,10 +4,10 @@
 frame, x anterior) at t = k·control_period, k = 0 … T. Per row, over a window (t1, t2) s:
 
 * ``cop_p2p_mm``: CoP AP peak-to-peak (max − min, mm) of the raw 1-kHz samples in the window;
-* the six human-table measures of :func:`stance_sim.sway.ap_measures` (rms_mm, range_mm,
+* the six human-table measures of :func:`stance_sim.schema.sway.ap_measures` (rms_mm, range_mm,
   mvelo_mm_s, mfreq_hz, f95_hz, low_frac) over the window; nan when it is shorter than
-  :data:`stance_sim.sway.MIN_WINDOW_S`;
-* ``range_ratio``: CoP/CoM AP range ratio (:func:`stance_sim.sway.com_cop_range_ratio`), same window.
+  :data:`stance_sim.schema.sway.MIN_WINDOW_S`;
+* ``range_ratio``: CoP/CoM AP range ratio (:func:`stance_sim.schema.sway.com_cop_range_ratio`), same window.
 
 A row that fell before the window's end (t_fail < t2) gets nan everywhere.
 """
@@ -24,7 +24,7 @@ N_COLUMNS = len(COLUMNS)
 def trace_measures(trace: np.ndarray, t_fail: np.ndarray, period: float,
                    window: tuple[float, float]) -> np.ndarray:
     """(B, 8) block of :data:`COLUMNS` from a (B, T + 1, 2) trace sampled every ``period`` s."""
-    from stance_sim.sway import MEASURES, MIN_WINDOW_S, ap_measures, com_cop_range_ratio
+    from stance_sim.schema.sway import MEASURES, MIN_WINDOW_S, ap_measures, com_cop_range_ratio
     trace = np.asarray(trace, dtype=float)
     t1, t2 = float(window[0]), float(window[1])
     if not 0.0 <= t1 < t2:

@@ -115,13 +115,13 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="stance-worker", description=__doc__)
     ap.add_argument("--suffix", default=None, help="node name suffix (default <host>_<pid>)")
     ap.add_argument("--kernels", default="episode,analytic", help="comma-separated kernels offered")
-    ap.add_argument("--model", default=None, help="model card path (default: stance_sim.model's default)")
+    ap.add_argument("--model", default=None, help="model card path (default: stance_sim.physics.model's default)")
     ap.add_argument("--nthread", type=int, default=None,
                     help="threads for the batched plant (default of the ROS parameter nthread; 0/unset = automatic)")
     ap.add_argument("--exit-after", type=int, default=None,
                     help="fault injection for tests: leave the graph instead of answering request N+1")
     args, ros_args = ap.parse_known_args(argv if argv is not None else sys.argv[1:])
-    from stance_sim.ros_common import run_main
+    from stance_sim.ros.ros_common import run_main
     state: dict[str, Any] = {}
 
     def make_node():

@@ -1,0 +1,421 @@
+"""`stance-render BAG_OR_RUN_DIR --out FILE.mp4`: a video of a recorded run, drawn with MuJoCo's offscreen renderer.
+
+    stance-render runs/demo/bag --out runs/demo/stance.mp4 [--speed 1] [--start 0 --end 10]
+                  [--fps 30] [--size 640 480] [--strip strip.png --strip-frames 6]
+
+Each frame shows the model in the sagittal side view of the paper's figures (camera on the
+right of the body, looking left; anterior to the right): the bones as capsules between joint
+centres, the 70 muscle paths coloured by activation (blue = 0.01, relaxed → red = 1), the eight
+contact spheres (orange while touching the ground), the whole-body CoM (green), the CoP
+(yellow disc on the ground), the ground reaction of each foot (magenta arrow, 1 mm/N) and the
+sim-time clock (top left). Frame k shows the recorded sample at or just before
+``start + k·speed/fps`` sim s (``--speed 0.25`` = four times slower than real time).
+
+Input: a rosbag2 bag written by ``stance-record`` (MCAP or sqlite3) or a run folder holding
+exactly one (``bag/``). It reads ``/joint_states``, ``/stance/activation``, ``/stance/com``,
+``/stance/cop`` and ``/stance/grf/{right,left}`` (``--namespace /g1`` for a namespaced graph).
+
+Encoding: PyAV (FFmpeg's libraries in-process; H.264 in MP4, yuv420p, so any player plays it).
+PyAV rather than imageio-ffmpeg: it writes each frame with its own timestamp without piping raw
+frames to an ffmpeg subprocess, and it decodes too (the tests count frames with it).
+
+OpenGL: headless machines need EGL (``libegl1``) or OSMesa (``libosmesa6``). With ``MUJOCO_GL``
+unset the tool tries ``egl``, then ``osmesa``, each in a probe subprocess, and stops with the
+reasons when neither works. As a library::
+
+    from stance_sim.tools.render import read_run, render_video
+    run = read_run("runs/demo/bag")               # arrays per stream, sim time in s
+    render_video(run, "out.mp4", fps=30, speed=1.0, size=(640, 480))
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import pathlib
+import subprocess
+import sys
+from dataclasses import dataclass
+
+import numpy as np
+
+from stance_sim.tools import bag_paths
+from stance_sim.schema import contract as C
+
+GL_BACKENDS = ("egl", "osmesa")
+_PROBE = ("import mujoco; m = mujoco.MjModel.from_xml_string('<mujoco/>'); "
+          "r = mujoco.Renderer(m, 8, 8); d = mujoco.MjData(m); r.update_scene(d); r.render(); print('ok')")
+
+
+class RenderError(RuntimeError):
+    """The run cannot be rendered (names the file, topic or missing OpenGL backend)."""
+
+
+# --- OpenGL backend -------------------------------------------------------------------------------
+
+
+def probe_gl(backends: tuple[str, ...] = GL_BACKENDS) -> tuple[str | None, dict[str, str]]:
+    """(the first MUJOCO_GL backend that renders offscreen here, {backend: why it failed})."""
+    why: dict[str, str] = {}
+    for b in backends:
+        try:
+            out = subprocess.run([sys.executable, "-c", _PROBE], capture_output=True, text=True,
+                                 timeout=60, env={**os.environ, "MUJOCO_GL": b})
+        except subprocess.TimeoutExpired:
+            why[b] = "probe timed out"
+            continue
+        if out.returncode == 0 and out.stdout.strip().endswith("ok"):
+            return b, why
+        lines = (out.stderr or out.stdout).strip().splitlines()
+        why[b] = lines[-1] if lines else f"exit {out.returncode}"
+    return None, why
+
+
+def ensure_gl() -> str:
+    """Set MUJOCO_GL (if unset) to a backend that works; RenderError with the reasons otherwise.
+    Must run before mujoco is imported in this process."""
+    if os.environ.get("MUJOCO_GL"):
+        return os.environ["MUJOCO_GL"]
+    backend, why = probe_gl()
+    if backend is None:
+        detail = "; ".join(f"{k}: {v}" for k, v in why.items())
+        raise RenderError(f"no offscreen OpenGL backend ({detail}); install libegl1 (EGL) or "
+                          f"libosmesa6 (OSMesa), or set MUJOCO_GL")
+    os.environ["MUJOCO_GL"] = backend
+    return backend
+
+
+# --- reading a run --------------------------------------------------------------------------------
+
+
+@dataclass
+class Run:
+    """Arrays of a recorded run, each on its own stamps (s of sim time)."""
+
+    source: str
+    t: np.ndarray                # (N,) stamps of /joint_states
+    q: np.ndarray                # (N, 7) rad, JOINT_NAMES order
+    pelvis: np.ndarray           # (N, 3) tx m, ty m, tilt rad
+    t_act: np.ndarray            # (M,)
+    activation: np.ndarray       # (M, 70), model muscle order
+    t_com: np.ndarray
+    com: np.ndarray              # (K, 3) m
+    t_cop: np.ndarray
+    cop: np.ndarray              # (K, 3) m, NaN when unloaded
+    t_grf: np.ndarray
+    grf: np.ndarray              # (K, 2, 6) [right, left] force N, torque about the origin N·m
+
+
+def find_bag(path: str | pathlib.Path) -> pathlib.Path:
+    """:func:`stance_sim.tools.bag_paths.find_bag`, its error as RenderError (naming the path)."""
+    try:
+        return bag_paths.find_bag(path)
+    except bag_paths.BagPathError as exc:
+        raise RenderError(str(exc)) from None
+
+
+def read_run(path: str | pathlib.Path, muscle_names: list[str] | None = None,
+             namespace: str = "/") -> Run:
+    """Read the streams a picture needs from a bag (see the module docstring)."""
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import Stores, get_typestore
+
+    from stance_sim.physics.model import JOINT_NAMES
+
+    bag = find_bag(path)
+    names = {k: C.absolute(v, namespace) for k, v in (
+        ("joints", C.TOPIC_JOINT_STATES), ("act", C.TOPIC_ACTIVATION), ("com", C.TOPIC_COM),
+        ("cop", C.TOPIC_COP), ("grf_r", C.TOPIC_GRF_RIGHT), ("grf_l", C.TOPIC_GRF_LEFT))}
+    kind = {v: k for k, v in names.items()}
+    acc: dict[str, list] = {k: [] for k in names}
+    order: dict[str, list[int]] = {}
+    want_j = list(JOINT_NAMES) + list(C.PELVIS_NAMES)
+    try:
+        reader = AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY))
+        reader.open()
+    except Exception as exc:  # any rosbags reader error, re-raised naming the bag
+        raise RenderError(f"{bag}: cannot open the bag ({type(exc).__name__}: {exc})") from exc
+    try:
+        conns = [c for c in reader.connections if c.topic in kind]
+        for conn, _ts, raw in reader.messages(connections=conns):
+            k = kind[conn.topic]
+            msg = reader.deserialize(raw, conn.msgtype)
+            st = msg.header.stamp
+            t = st.sec + 1e-9 * st.nanosec
+            if k in ("joints", "act"):
+                if k not in order:
+                    got = list(msg.name)
+                    want = want_j if k == "joints" else (muscle_names or got)
+                    missing = [n for n in want if n not in got]
+                    if missing:
+                        raise RenderError(f"{bag}: {conn.topic} lacks {missing[:5]}")
+                    order[k] = [got.index(n) for n in want]
+                acc[k].append((t, np.asarray(msg.position, float)[order[k]]))
+            elif k in ("com", "cop"):
+                acc[k].append((t, (msg.point.x, msg.point.y, msg.point.z)))
+            else:
+                f, tq = msg.wrench.force, msg.wrench.torque
+                acc[k].append((t, (f.x, f.y, f.z, tq.x, tq.y, tq.z)))
+    finally:
+        reader.close()
+    for k in ("joints", "act"):
+        if not acc[k]:
+            raise RenderError(f"{bag}: no messages on {names[k]}")
+
+    def arr(key, width):
+        if not acc[key]:
+            return np.zeros(0), np.zeros((0, width))
+        return np.array([a for a, _ in acc[key]]), np.array([b for _, b in acc[key]], float)
+
+    t, jq = arr("joints", len(want_j))
+    t_act, act = arr("act", len(acc["act"][0][1]))
+    t_com, com = arr("com", 3)
+    t_cop, cop = arr("cop", 3)
+    t_r, g_r = arr("grf_r", 6)
+    t_l, g_l = arr("grf_l", 6)
+    n = min(len(t_r), len(t_l))
+    grf = np.stack([g_r[:n], g_l[:n]], axis=1) if n else np.zeros((0, 2, 6))
+    return Run(str(bag), t, jq[:, :7], jq[:, 7:10], t_act, act, t_com, com, t_cop, cop, t_r[:n], grf)
+
+
+# --- frames ---------------------------------------------------------------------------------------
+
+
+def frame_times(t0: float, t1: float, fps: float, speed: float) -> np.ndarray:
+    """Sim times of the frames: t0 + k·speed/fps for k = 0, 1, … while ≤ t1 (s)."""
+    if not (fps > 0 and speed > 0 and t1 >= t0):
+        raise ValueError(f"frame_times: need fps > 0, speed > 0, end ≥ start; got {fps}, {speed}, {t0}–{t1}")
+    n = int(math.floor((t1 - t0) * fps / speed + 1e-9)) + 1
+    return t0 + np.arange(n) * (speed / fps)
+
+
+def _at(ts: np.ndarray, values: np.ndarray, t: float):
+    """The sample at or just before t (the first one before the stream starts); None if empty."""
+    if len(ts) == 0:
+        return None
+    i = max(0, int(np.searchsorted(ts, t + 1e-12, side="right")) - 1)
+    return values[i]
+
+
+#: 5×7 bitmap glyphs of the clock text (rows top to bottom, '#' = ink).
+_GLYPHS = {
+    "0": [".###.", "#...#", "#..##", "#.#.#", "##..#", "#...#", ".###."],
+    "1": ["..#..", ".##..", "..#..", "..#..", "..#..", "..#..", ".###."],
+    "2": [".###.", "#...#", "....#", "...#.", "..#..", ".#...", "#####"],
+    "3": ["####.", "....#", "....#", ".###.", "....#", "....#", "####."],
+    "4": ["...#.", "..##.", ".#.#.", "#..#.", "#####", "...#.", "...#."],
+    "5": ["#####", "#....", "####.", "....#", "....#", "#...#", ".###."],
+    "6": [".###.", "#....", "#....", "####.", "#...#", "#...#", ".###."],
+    "7": ["#####", "....#", "...#.", "..#..", ".#...", ".#...", ".#..."],
+    "8": [".###.", "#...#", "#...#", ".###.", "#...#", "#...#", ".###."],
+    "9": [".###.", "#...#", "#...#", ".####", "....#", "....#", ".###."],
+    ".": [".....", ".....", ".....", ".....", ".....", ".##..", ".##.."],
+    "t": [".#...", ".#...", "####.", ".#...", ".#...", ".#..#", "..##."],
+    "s": [".....", ".....", ".####", "#....", ".###.", "....#", "####."],
+    "=": [".....", ".....", "#####", ".....", "#####", ".....", "....."],
+    " ": ["....."] * 7,
+}
+
+
+def draw_text(img: np.ndarray, text: str, x: int, y: int, scale: int = 3,
+              colour: tuple[int, int, int] = (255, 255, 255)) -> None:
+    """Write ``text`` (digits, '.', 't', 's', '=', ' ') into ``img`` (H, W, 3) uint8 in place."""
+    for ch in text:
+        g = _GLYPHS.get(ch, _GLYPHS[" "])
+        mask = np.kron(np.array([[c == "#" for c in row] for row in g]), np.ones((scale, scale), bool))
+        h, w = mask.shape
+        sub = img[y:y + h, x:x + w]
+        sub[mask[:sub.shape[0], :sub.shape[1]]] = colour
+        x += w + scale
+
+
+class FrameRenderer:
+    """Offscreen frames of the model (MuJoCo Renderer on a private copy of the MjModel)."""
+
+    def __init__(self, model, width: int = 640, height: int = 480) -> None:
+        import mujoco
+
+        from stance_sim.physics.scene import Scene
+
+        self.mujoco = mujoco
+        self.scene = Scene(model)
+        self.m = mujoco.MjModel.from_xml_path(str(model.xml_path))   # own tendon colours
+        self.m.tendon_width[:] = 0.005
+        self.m.vis.global_.offwidth = max(int(self.m.vis.global_.offwidth), int(width))
+        self.m.vis.global_.offheight = max(int(self.m.vis.global_.offheight), int(height))
+        self.width, self.height = int(width), int(height)
+        # cheap on a software rasteriser (llvmpipe behind EGL/OSMesa): no MSAA, shadows, reflections
+        self.m.vis.quality.offsamples = 0
+        self.renderer = mujoco.Renderer(self.m, self.height, self.width)
+        flags = self.renderer.scene.flags
+        for f in (mujoco.mjtRndFlag.mjRND_SHADOW, mujoco.mjtRndFlag.mjRND_REFLECTION,
+                  mujoco.mjtRndFlag.mjRND_SKYBOX):
+            flags[f] = 0
+        self.cam = mujoco.MjvCamera()
+        mujoco.mjv_defaultFreeCamera(self.m, self.cam)
+        self.cam.azimuth, self.cam.elevation, self.cam.distance = 90.0, -3.0, 2.5
+        self.cam.lookat[:] = (0.0, 0.0, 0.85)
+
+    def _geom(self, kind, size, pos, rgba, mat=None):
+        scn = self.renderer.scene
+        if scn.ngeom >= scn.maxgeom:
+            return None
+        g = scn.geoms[scn.ngeom]
+        self.mujoco.mjv_initGeom(g, kind, np.asarray(size, float), np.asarray(pos, float),
+                                 np.eye(3).ravel() if mat is None else mat, np.asarray(rgba, np.float32))
+        scn.ngeom += 1
+        return g
+
+    def _connector(self, kind, width, a, b, rgba):
+        g = self._geom(kind, np.zeros(3), np.zeros(3), rgba)
+        if g is not None:
+            self.mujoco.mjv_connector(g, kind, width, np.asarray(a, float), np.asarray(b, float))
+
+    def render(self, t: float, q, pelvis, activation=None, com=None, cop=None, grf=None) -> np.ndarray:
+        """(H, W, 3) uint8 frame of one sample (units and frames as in :class:`Run`)."""
+        from stance_sim.physics.scene import activation_colour, foot_cop
+
+        mj = self.mujoco
+        sc = self.scene
+        sc.set_pose(q, pelvis)
+        if activation is not None:
+            self.m.tendon_rgba[:, :3] = activation_colour(activation)
+            self.m.tendon_rgba[:, 3] = 1.0
+        self.cam.lookat[0] = float(pelvis[0])
+        self.renderer.update_scene(sc.data, camera=self.cam)
+        G = mj.mjtGeom
+        for a, b in sc.segments():
+            self._connector(G.mjGEOM_CAPSULE, 0.018, a, b, (0.92, 0.9, 0.85, 1.0))
+        centres = sc.sphere_centres()
+        for c, r in zip(centres, sc.sphere_radius):
+            touching = c[2] - r <= 1e-4
+            self._geom(G.mjGEOM_SPHERE, (r, r, r), c, (1.0, 0.55, 0.0, 1.0) if touching else (0.6, 0.6, 0.6, 1.0))
+        if com is not None and np.isfinite(com).all():
+            self._geom(G.mjGEOM_SPHERE, (0.025,) * 3, com, (0.1, 0.9, 0.2, 1.0))
+        if cop is not None and np.isfinite(cop).all():
+            self._geom(G.mjGEOM_CYLINDER, (0.03, 0.03, 0.002), cop, (1.0, 0.9, 0.1, 1.0))
+        if grf is not None:
+            for w in grf:
+                p = foot_cop(w)
+                if p is not None:
+                    self._connector(G.mjGEOM_ARROW, 0.012, p, p + 0.001 * np.asarray(w[:3]),
+                                    (0.9, 0.2, 0.9, 1.0))
+        img = self.renderer.render().copy()
+        draw_text(img, f"t = {t:.3f} s", 12, 12, scale=max(2, self.height // 160))
+        return img
+
+    def close(self) -> None:
+        self.renderer.close()
+
+
+def render_frames(run: Run, times: np.ndarray, model=None, size: tuple[int, int] = (640, 480)):
+    """Yield one (H, W, 3) uint8 frame per sim time in ``times``."""
+    if model is None:
+        from stance_sim.physics.model import load_model
+
+        model = load_model()
+    fr = FrameRenderer(model, *size)
+    try:
+        for t in times:
+            i = max(0, int(np.searchsorted(run.t, t + 1e-12, side="right")) - 1)
+            yield fr.render(float(t), run.q[i], run.pelvis[i], _at(run.t_act, run.activation, t),
+                            _at(run.t_com, run.com, t), _at(run.t_cop, run.cop, t),
+                            _at(run.t_grf, run.grf, t))
+    finally:
+        fr.close()
+
+
+def write_video(frames, path: str | pathlib.Path, fps: float, size: tuple[int, int]) -> int:
+    """Encode frames (H, W, 3 uint8) to H.264/MP4 with PyAV; returns the number written."""
+    import fractions
+
+    import av
+
+    w, h = size
+    if w % 2 or h % 2:
+        raise ValueError(f"size: width and height must be even for yuv420p, got {w}×{h}")
+    n = 0
+    with av.open(str(path), mode="w") as out:
+        stream = out.add_stream("libx264", rate=fractions.Fraction(fps).limit_denominator(1000))
+        stream.width, stream.height, stream.pix_fmt = w, h, "yuv420p"
+        stream.codec_context.options = {"crf": "20", "preset": "veryfast"}
+        for img in frames:
+            frame = av.VideoFrame.from_ndarray(np.ascontiguousarray(img), format="rgb24")
+            for pkt in stream.encode(frame):
+                out.mux(pkt)
+            n += 1
+        for pkt in stream.encode():
+            out.mux(pkt)
+    return n
+
+
+def render_video(run: Run, out: str | pathlib.Path, fps: float = 30.0, speed: float = 1.0,
+                 start: float | None = None, end: float | None = None,
+                 size: tuple[int, int] = (640, 480), strip: str | pathlib.Path | None = None,
+                 strip_frames: int = 6, model=None) -> int:
+    """Render ``run`` between start and end (s, default: the whole run) to ``out``; with
+    ``strip`` also a PNG of ``strip_frames`` frames side by side. Returns the number of frames."""
+    t0 = float(run.t[0]) if start is None else float(start)
+    t1 = float(run.t[-1]) if end is None else float(end)
+    if t0 < run.t[0] - 1e-9 or t1 > run.t[-1] + 1e-9 or t1 < t0:
+        raise RenderError(f"{run.source}: --start/--end {t0:g}–{t1:g} s outside the run "
+                          f"({run.t[0]:g}–{run.t[-1]:g} s)")
+    times = frame_times(t0, t1, fps, speed)
+    picks = set(np.linspace(0, len(times) - 1, min(strip_frames, len(times))).round().astype(int).tolist()) \
+        if strip else set()
+    kept: list[np.ndarray] = []
+
+    def frames():
+        for k, img in enumerate(render_frames(run, times, model, size)):
+            if k in picks:
+                kept.append(img)
+            yield img
+
+    n = write_video(frames(), out, fps, size)
+    if strip and kept:
+        import matplotlib.image
+
+        matplotlib.image.imsave(str(strip), np.concatenate(kept, axis=1))
+    return n
+
+
+def _parse(argv):
+    p = argparse.ArgumentParser(prog="stance-render", description=__doc__.splitlines()[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("run", help="bag directory, .mcap/.db3 file, or a run folder with one bag")
+    p.add_argument("--out", required=True, help="video file to write (.mp4)")
+    p.add_argument("--speed", type=float, default=1.0, help="sim s per video s (0.25 = slow motion)")
+    p.add_argument("--start", type=float, default=None, help="first sim s (default: the run's start)")
+    p.add_argument("--end", type=float, default=None, help="last sim s (default: the run's end)")
+    p.add_argument("--fps", type=float, default=30.0, help="video frames per second")
+    p.add_argument("--size", type=int, nargs=2, default=(640, 480), metavar=("W", "H"))
+    p.add_argument("--namespace", default="/", help="graph namespace of the recorded topics")
+    p.add_argument("--strip", default=None, help="also write a PNG strip of --strip-frames frames")
+    p.add_argument("--strip-frames", type=int, default=6)
+    return p.parse_args(argv)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Console entry point `stance-render`."""
+    args = _parse(sys.argv[1:] if argv is None else argv)
+    try:
+        C.check_namespace("--namespace", args.namespace)
+        for name in ("speed", "fps"):
+            C.check_number(f"--{name}", getattr(args, name), lo=0.0, lo_open=True)
+        ensure_gl()
+        from stance_sim.physics.model import load_model
+
+        model = load_model()
+        run = read_run(args.run, list(model.muscle_names), args.namespace)
+        n = render_video(run, args.out, args.fps, args.speed, args.start, args.end,
+                         tuple(args.size), args.strip, args.strip_frames, model)
+    except (RenderError, ValueError, OSError) as exc:
+        print(f"stance-render: error: {exc}", file=sys.stderr)
+        return 2
+    print(f"stance-render: wrote {n} frames ({args.size[0]}×{args.size[1]}, {args.fps:g} fps) to {args.out}",
+          flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
