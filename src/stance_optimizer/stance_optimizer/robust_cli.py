@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from .joint_cli import per_stage
+from .robustness_cli import shown_path
 
 #: the noise flags: EpisodeConfig field → help
 NOISE_FLAGS = {"sensory_noise": "SD on L, × L0", "sensory_velocity_noise": "SD on L̇, × V_max",
@@ -200,7 +201,8 @@ def run_robust_stage(args: argparse.Namespace, run: pathlib.Path, model: Any, ba
 def run_metadata(args: argparse.Namespace, preset_path: pathlib.Path, settings: Any, param: Any,
                  res: Any) -> dict[str, Any]:
     """Provenance of a run: the command, seed preset, settings, stage walls."""
-    return {"command": args.command_line, "seed_preset": str(preset_path), "seed": int(args.seed), "popsize": int(settings.popsize),
+    return {"command": args.command_line, "seed_preset": shown_path(preset_path), "seed": int(args.seed),
+            "popsize": int(settings.popsize),
             "blocks": [list(b) for b in param.blocks], "aggregate": settings.aggregate,
             "w_limit_cycle": settings.w_limit_cycle, "w_sway": settings.w_sway,
             "noise": dataclasses.asdict(param.seed.noise),

@@ -62,7 +62,7 @@ def _parser() -> argparse.ArgumentParser:
     return ap
 
 
-def _shown_path(path: pathlib.Path) -> str:
+def shown_path(path: pathlib.Path) -> str:
     """``path`` relative to the working folder when it lies inside it (no machine paths in the
     results of a run from the repository root), else absolute."""
     p = path.resolve()
@@ -123,7 +123,7 @@ def main(argv: list[str] | None = None) -> int:
         raise SystemExit(f"stance-optimize robustness: {exc}") from None
     delays = tuple(round(ms * 1e-3, 6) for ms in args.extra_delays_ms)
     try:
-        grid = GridSpec(preset=_shown_path(preset), duration=args.duration, strengths=tuple(args.strengths),
+        grid = GridSpec(preset=shown_path(preset), duration=args.duration, strengths=tuple(args.strengths),
                         extra_delays=delays, model=args.model, **_noise_args(args, preset))
     except RobustnessError as exc:
         raise SystemExit(f"stance-optimize robustness: {exc}") from None
