@@ -183,6 +183,7 @@ class ControllerNode(Node):
         # built before subscribing, so the first sensing is answered at once
         self._kin = Plant(self.model, n_sims=1, dt=self.config.control_period,
                           control_period=self.config.control_period, nthread=1)
+        self._warm_up()   # before subscribing: the plant sees the controller only once it is ready
         self._core = None
         self._last_k: int | None = None
         self._per_ns = rc.period_ns(self.config.control_period)
@@ -255,11 +256,34 @@ class ControllerNode(Node):
     def _start_episode(self) -> None:
         """A new controller for the episode starting now, from the pending configuration: its
         delays registered in one schedule (stance_controller.schedule), run as a stream."""
+        cfg = self.config = self._pending
+        self._per_ns = rc.period_ns(cfg.control_period)
+        self._core, self._stream = self._controller(cfg)
+        self.episodes += 1
+        if self._stream.uses_channels:
+            self._subscribe_channels()   # the excitations start once every topic of tick 0 is in (_advance)
+            return
+        for sub in self._channel_subs:   # no channel gains: the plant need not publish them
+            self.destroy_subscription(sub)
+        self._channel_subs = []
+
+    def _warm_up(self) -> None:
+        """Run the configured controller for a few ticks at the objective posture, so that its
+        compiled kernels exist before the first sensing arrives (compiling them on a cold cache
+        takes longer than the plant waits for an excitation). No episode state is kept."""
+        _, stream = self._controller(self.config)
+        L = self._kin.mt_lengths_at(self.config.objective_posture[None, :])[0]
+        zero = np.zeros_like(L)
+        z = np.zeros(4) if stream.uses_channels else None
+        stream.start(L, z, zero)
+        for k in range(stream.lead + 2):
+            stream.step(k, L, zero, z, zero)
+
+    def _controller(self, cfg: ControllerConfig):
+        """(NeuralController, StreamingController) of one simulation for the configuration ``cfg``."""
         from stance_controller.neural import (ChannelSetup, NeuralController, PathwaySetup, StreamingController,
                                               expand_pairs)
 
-        cfg = self.config = self._pending
-        self._per_ns = rc.period_ns(cfg.control_period)
         n = len(self.muscle_names)
         kp, kd = gains_mod.expand_gains(cfg.gains, self.model.groups)
         L0 = self._kin.mt_lengths_at(cfg.objective_posture[None, :])
@@ -273,20 +297,13 @@ class ControllerNode(Node):
             pathways = PathwaySetup(force_gains=cfg.force_gains[None], F0=np.asarray(self.model.params["F0"], float),
                                     force_delay=cfg.force_delay, integral_gains=cfg.integral_gains[None],
                                     integral_limit=cfg.integral_limit, command_tau=cfg.command_tau)
-        self._core = NeuralController(
+        core = NeuralController(
             n_sims=1, n_muscles=n, period=cfg.control_period, tau_fb=cfg.tau_fb,
             tau_trans=cfg.tau_trans, u_ff=expand_pairs(cfg.u_ff_pairs, self.model.pair_index),
             kp=kp, kd=kd, L0=L0, v_max=self._kin.vmax_mps, sensory_noise=cfg.sensory_noise,
             noise_seed=cfg.noise_seed, channels=channels, pathways=pathways)
         # the sensing of tick k is answered with the excitation for k + lead (the schedule's lead)
-        self._stream = StreamingController(self._core)
-        self.episodes += 1
-        if self._stream.uses_channels:
-            self._subscribe_channels()   # the excitations start once every topic of tick 0 is in (_advance)
-            return
-        for sub in self._channel_subs:   # no channel gains: the plant need not publish them
-            self.destroy_subscription(sub)
-        self._channel_subs = []
+        return core, StreamingController(core)
 
     def _on_sensing(self, data: bytes) -> None:
         got = self._t_sensing.unpack(data)   # the plant's layout, read in place
