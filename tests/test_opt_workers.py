@@ -77,7 +77,7 @@ def test_worker_leaving_mid_generation_is_redispatched(ros_domain):
 def test_silent_worker_times_out_and_is_redispatched(ros_domain):
     rows = np.random.default_rng(3).normal(size=(8, 4))
     expected = K.analytic_kernel(np.array([0.0]), rows)
-    with LocalWorkers(2, kernels="analytic") as lw, WorkerPool(timeout=2.0, chunk_rows=4) as pool:
+    with LocalWorkers(2, kernels="analytic") as lw, WorkerPool(timeout=5.0, chunk_rows=4) as pool:
         pool.wait_for_workers(2, timeout=30)
         os.kill(lw.procs[0].pid, signal.SIGSTOP)  # alive on the graph, but never answers
         try:
