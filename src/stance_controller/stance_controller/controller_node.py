@@ -69,7 +69,6 @@ class ControllerConfig:
         from stance_sim.schema.contract import CHANNEL_NAMES, FORCE_GAIN_NAMES, INTEGRAL_GAIN_NAMES
         from stance_sim.schema.controller_params import from_ros, per_muscle
         from stance_sim.physics.noise import NoiseChannel
-        from stance_sim.physics.timing import ticks
         from stance_controller.channels import Channels
 
         p = self.params = from_ros(values, list(model.pair_names))
@@ -77,7 +76,6 @@ class ControllerConfig:
         self.u_ff_pairs = p.u_ff_array(list(model.pair_names))
         self.gains = p.gains_array()
         self.objective_posture = p.posture_array()
-        self.n_delay = ticks(self.tau_fb, self.control_period) + ticks(self.tau_trans, self.control_period)
         # sensory noise: SD of L as a fraction of L0, of L̇ as a fraction of V_max
         self.noise_cutoff_hz = p.noise_cutoff_hz
         self.sensory_noise = (NoiseChannel(p.sensory_noise, p.noise_cutoff_hz),
